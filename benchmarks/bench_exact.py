@@ -14,7 +14,7 @@ import pytest
 
 import pmbench
 from benchkit import fastest_seconds
-from pmbench.exact import exact_solution
+from pmbench.exact_solutions import exact_solution
 
 POINTS = 100_000
 

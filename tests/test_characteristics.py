@@ -22,7 +22,7 @@ import pytest
 
 import pmbench
 from pmbench.case import Domain
-from pmbench.exact import exact_solution
+from pmbench.exact_solutions import exact_solution
 from pmbench.metrics import convergence_order, total_scales
 from pmbench_plugins.characteristics.placement import initial_particles
 from pmbench_plugins.characteristics.reconstruct import Reconstruction

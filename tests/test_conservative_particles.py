@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import pmbench
-from pmbench.exact import exact_solution
+from pmbench.exact_solutions import exact_solution
 from pmbench.models.fluxes import BUCKLEY_LEVERETT, BURGERS, QUARTIC, df
 from pmbench_plugins.conservative_particles.area import area_coef, inv_df
 from pmbench_plugins.conservative_particles.kernels import merge_value

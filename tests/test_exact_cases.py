@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import pmbench
-from pmbench.exact import ExactNotAvailable, exact_solution
+from pmbench.exact_solutions import ExactNotAvailable, exact_solution
 from pmbench.metrics import exact_inflow, initial_totals, total_scales
 
 CASES = sorted(pmbench.cases())

@@ -15,8 +15,8 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from pmbench.case import Domain
-from pmbench.exact.base import ExactNotAvailable
-from pmbench.exact.continuity import ContinuityExact
+from pmbench.exact_solutions.base import ExactNotAvailable
+from pmbench.exact_solutions.continuity import ContinuityExact
 from pmbench.expressions import Expression
 
 PERIODIC = Domain((0.0, 1.0), "periodic", "periodic")

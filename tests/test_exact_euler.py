@@ -1,4 +1,4 @@
-"""Exact Euler Riemann solver (pmbench.exact.euler).
+"""Exact Euler Riemann solver (pmbench.exact_solutions.euler).
 
 Every asserted number comes from Toro, *Riemann Solvers and Numerical Methods
 for Fluid Dynamics*, Table 4.3, from a closed-form condition (Rankine-Hugoniot,
@@ -16,8 +16,8 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from pmbench.exact.base import WAVE_KINDS
-from pmbench.exact.euler import EulerRiemann
+from pmbench.exact_solutions.base import WAVE_KINDS
+from pmbench.exact_solutions.euler import EulerRiemann
 from pmbench.models.euler import Euler
 from pmbench.quadrature import cell_integrals
 

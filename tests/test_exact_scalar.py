@@ -17,8 +17,8 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 from pmbench.case import Domain
-from pmbench.exact.base import ExactNotAvailable
-from pmbench.exact.scalar import LaxOleinik, ScalarRiemann
+from pmbench.exact_solutions.base import ExactNotAvailable
+from pmbench.exact_solutions.scalar import LaxOleinik, ScalarRiemann
 from pmbench.models.fluxes import Flux
 from pmbench.quadrature import cell_integrals
 

@@ -1,4 +1,4 @@
-"""Exact shallow-water Riemann solver (pmbench.exact.shallow_water).
+"""Exact shallow-water Riemann solver (pmbench.exact_solutions.shallow_water).
 
 Every asserted number comes from the Stoker / Ritter dam-break solutions (the
 values h_m = 7.26920, S = 9.354 for 10 | 5 m, g = 9.81, are those of the
@@ -16,8 +16,8 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from pmbench.exact.base import WAVE_KINDS
-from pmbench.exact.shallow_water import ShallowWaterRiemann
+from pmbench.exact_solutions.base import WAVE_KINDS
+from pmbench.exact_solutions.shallow_water import ShallowWaterRiemann
 from pmbench.models.shallow_water import ShallowWater
 from pmbench.quadrature import cell_integrals
 

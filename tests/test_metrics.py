@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import pmbench
+import pmbench.exact_solutions
 from pmbench.metrics import convergence_order, fine_grid
 
 
@@ -70,7 +71,7 @@ def test_drift_of_an_exact_answer_is_zero_and_of_a_bump_is_its_area(test_solvers
 def test_grid_results_are_measured_against_exact_cell_averages():
     case = pmbench.load_case("sod")
     edges = np.linspace(0, 1, 101)
-    sol = pmbench.exact.exact_solution(case)
+    sol = pmbench.exact_solutions.exact_solution(case)
     prim = sol.cell_average_primitive(edges, case.run.t_end)
     res = pmbench.Result(t=case.run.t_end, x=0.5 * (edges[1:] + edges[:-1]), fields=prim, cell_edges=edges)
     res.n = 100
@@ -86,7 +87,7 @@ def test_grid_results_are_measured_against_exact_cell_averages():
 def test_pressure_blip_is_measured_on_the_contact_plateau(test_solvers_path):
     case = pmbench.load_case("sod")
     solver = pmbench.solvers([test_solvers_path])["exact-plus-bump"]
-    sol = pmbench.exact.exact_solution(case)
+    sol = pmbench.exact_solutions.exact_solution(case)
     contact = [w for w in sol.waves(case.run.t_end) if w.kind == "contact"][0]
     # a pressure bump of 3% of p* at the contact (the pressure field is the third field)
     class PressureBump:

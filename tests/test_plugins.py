@@ -1,5 +1,7 @@
 """Plugin loading from the three places, and plugins that are left out."""
 
+import os
+import re
 import subprocess
 import sys
 import textwrap
@@ -8,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from pmbench import hookspecs
-from pmbench.plugins import DEFAULT_PLUGINS, build_plugin_manager, collect, local_module_name, registry
+from pmbench.registry import DEFAULT_PLUGINS, build_plugin_manager, collect, load_registry, local_module_name
 
 GOOD = '''
 import numpy as np
@@ -71,7 +73,7 @@ def plugin_dir(tmp_path):
 
 
 def test_local_folder_loads_good_and_reports_bad_in_one_line_each(plugin_dir):
-    reg = registry([str(plugin_dir)], refresh=True)
+    reg = load_registry([str(plugin_dir)], refresh=True)
     assert "local-copy" in reg.solvers
     assert "my-case" in reg.cases
     problems = "\n".join(reg.problems)
@@ -92,7 +94,7 @@ def test_env_variable_and_path_order(plugin_dir, tmp_path, monkeypatch):
     other.mkdir()
     (other / "second.py").write_text(GOOD.format(name="env-copy"))
     monkeypatch.setenv("PMBENCH_PLUGINS", str(other))
-    reg = registry([str(plugin_dir / "good.py")], refresh=True)
+    reg = load_registry([str(plugin_dir / "good.py")], refresh=True)
     assert {"env-copy", "local-copy"} <= set(reg.solvers)
     assert not any("broken" in p for p in reg.problems)  # only good.py was named
 
@@ -102,7 +104,7 @@ def test_duplicate_solver_name_is_left_out(tmp_path):
     d.mkdir()
     (d / "a.py").write_text(GOOD.format(name="same-name"))
     (d / "b.py").write_text(GOOD.format(name="same-name"))
-    reg = registry([str(d)], refresh=True)
+    reg = load_registry([str(d)], refresh=True)
     assert "same-name" in reg.solvers
     assert sum("same-name" in p and "already registered" in p for p in reg.problems) == 1
 
@@ -140,21 +142,27 @@ def test_builtin_plugins_come_first_and_load_cleanly(plugin_dir):
 
 
 def test_every_hook_is_documented_and_tested():
-    """Each hookspec appears in the README and in a test of its own (datasette's meta-test)."""
+    """Each hookspec appears in the README and is implemented by a plugin that
+    some test loads (datasette's meta-test); this test's own text does not count."""
+    import inspect
+
     root = Path(__file__).resolve().parents[1]
     readme = (root / "README.md").read_text()
-    tests = "\n".join(p.read_text() for p in Path(__file__).parent.glob("test_*.py"))
-    hooks = [name for name in dir(hookspecs) if name.startswith("pmbench_")]
-    assert hooks == ["pmbench_register_cases", "pmbench_register_solvers"]
+    own = inspect.getsource(test_every_hook_is_documented_and_tested)
+    tests = "\n".join(p.read_text() for p in Path(__file__).parent.rglob("*.py")).replace(own, "")
+    hooks = sorted(name for name in dir(hookspecs) if name.startswith("pmbench_"))
+    assert hooks, "no hookspecs found"
     for h in hooks:
         assert h in readme, f"{h} is not documented in README.md"
-        assert tests.count(h) >= 2, f"{h} has no test"
+        implemented = re.findall(r"@pmbench\.hookimpl\s+def " + h + r"\(", tests)
+        assert implemented, f"no test plugin implements {h}"
 
 
 def test_numba_cache_works_for_local_plugin_files(tmp_path):
-    """A local plugin with @njit(cache=True) writes its cache beside the file,
-    and a second process loads it from there (module imported from a real file
-    with a stable sys.modules name)."""
+    """A local plugin with @njit(cache=True) compiles once: the first process
+    saves the kernel into pmbench's cache folder (nothing beside the plugin
+    file), the second loads it from there instead of compiling (numba's own
+    cache log says which)."""
     d = tmp_path / "nb"
     d.mkdir()
     (d / "kernel_plugin.py").write_text(textwrap.dedent('''
@@ -170,9 +178,29 @@ def test_numba_cache_works_for_local_plugin_files(tmp_path):
         def pmbench_register_cases(register):
             double(np.ones(3))
     '''))
-    code = f"from pmbench.plugins import registry; r = registry([{str(d)!r}]); assert not [p for p in r.problems if 'kernel_plugin' in p], r.problems"
-    for _ in range(2):
-        subprocess.run([sys.executable, "-c", code], check=True, timeout=300)
-    cache = list((d / "__pycache__").glob("kernel_plugin.double-*.nbi"))
-    assert cache, list((d / "__pycache__").iterdir()) if (d / "__pycache__").exists() else "no __pycache__"
-    assert local_module_name(d / "kernel_plugin.py") == local_module_name(d / "kernel_plugin.py")
+    cache = tmp_path / "kernels"
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "NUMBA_DEBUG_CACHE": "1"}
+    code = (f"from pmbench.registry import load_registry; r = load_registry([{str(d)!r}]); "
+            "assert not [p for p in r.problems if 'kernel_plugin' in p], r.problems")
+    logs = [subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300,
+                           check=True).stdout for _ in range(2)]
+    mine = [[line for line in log.splitlines() if "kernel_plugin.double" in line] for log in logs]
+    assert any("data saved" in line for line in mine[0]), logs[0][-2000:]
+    assert any("data loaded" in line for line in mine[1]), logs[1][-2000:]
+    assert not any("data saved" in line for line in mine[1]), "the second process compiled again"
+    assert list(cache.rglob("kernel_plugin.double-*.nbi")), "the kernel is not in pmbench's cache folder"
+    assert not (d / "__pycache__").exists() or not list((d / "__pycache__").glob("*.nb*"))
+
+
+def test_local_module_names_are_stable_across_processes_and_distinct_per_file(tmp_path):
+    """numba's cache finds a kernel again only if its module has the same name
+    in every process: the name depends on the file's path alone."""
+    a, b = tmp_path / "a" / "plug.py", tmp_path / "b" / "plug.py"
+    for p in (a, b):
+        p.parent.mkdir()
+        p.write_text("")
+    code = f"from pmbench.registry import local_module_name; from pathlib import Path; print(local_module_name(Path({str(a)!r})))"
+    other = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
+    assert other.stdout.strip() == local_module_name(a)
+    assert local_module_name(a) != local_module_name(b)
+    assert local_module_name(a).isidentifier()

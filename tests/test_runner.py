@@ -10,8 +10,8 @@ import time
 
 import pmbench
 from conftest import ROOT, run_cli
-from pmbench.run import plan, run_matrix
-from pmbench.store import ResultStore, read_csv
+from pmbench.runner import plan, run_matrix
+from pmbench.store import ResultStore, read_csv, read_results
 
 
 def test_raise_and_nan_are_failed_results(test_solvers_path):
@@ -33,10 +33,11 @@ def test_cooperative_time_limit(test_solvers_path, tmp_path):
 
 def test_matrix_completes_around_failures(test_solvers_path, tmp_path):
     cases = [pmbench.load_case("sod"), pmbench.load_case("burgers-shock")]
-    tasks = plan(cases, ["raiser", "nan-maker", "sleeper"], [40, 60], {"seconds": 0.01},
-                 plugin_paths=(test_solvers_path,))
+    registry = pmbench.load_registry([test_solvers_path])
+    tasks = plan(registry, cases, ["raiser", "nan-maker", "sleeper"], [40, 60], {"seconds": 0.01})
     store = ResultStore(tmp_path)
-    run_matrix(tasks, store, jobs=2)
+    run_matrix(tasks, store, registry, jobs=2)
+    store.flush()
     frame = read_csv(tmp_path / "results.csv")
     assert len(frame) == 12
     by = frame.groupby("solver")["status"].agg(lambda s: set(s))
@@ -48,11 +49,12 @@ def test_matrix_completes_around_failures(test_solvers_path, tmp_path):
 
 def test_a_run_that_ignores_its_limit_is_killed(test_solvers_path, tmp_path):
     case = pmbench.load_case("burgers-shock")
-    tasks = plan([case], ["stubborn", "sleeper"], [40], {"seconds": 0.01}, plugin_paths=(test_solvers_path,), timeout=1.0)
+    registry = pmbench.load_registry([test_solvers_path])
+    tasks = plan(registry, [case], ["stubborn", "sleeper"], [40], {"seconds": 0.01}, timeout=1.0)
     store = ResultStore(tmp_path)
     t0 = time.monotonic()
-    run_matrix(tasks, store, jobs=2, kill_after=3.0)
-    assert time.monotonic() - t0 < 60
+    run_matrix(tasks, store, registry, jobs=2)
+    assert time.monotonic() - t0 < 60  # killed at the limit plus the grace, not after the hour it sleeps
     frame = store.frame()
     row = frame[frame.solver == "stubborn"].iloc[0]
     assert row.status == "failed" and "time limit of 1 s exceeded" in row.reason
@@ -70,13 +72,15 @@ def test_killing_the_run_leaves_a_readable_csv_and_the_rerun_completes(test_solv
     try:
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline:
-            if (out / "results.csv").exists() and len(read_csv(out / "results.csv")) >= 3:
+            if len(read_results(out / "results.csv")) >= 3:
                 break
             time.sleep(0.05)
         os.killpg(proc.pid, signal.SIGKILL)
     finally:
         proc.wait(timeout=30)
-    partial = read_csv(out / "results.csv")  # readable: never a half-written file
+    # readable: the CSV is never half-written, and the row log since its last rewrite
+    # holds only complete lines (a line cut by the kill is skipped)
+    partial = read_results(out / "results.csv")
     assert 3 <= len(partial) < 16
     assert set(partial["status"]) == {"ok"}
     first = set(zip(partial["case"], partial["n"]))

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import pmbench
-from pmbench.exact import exact_solution
+from pmbench.exact_solutions import exact_solution
 from pmbench.metrics import fine_grid
 from pmbench_plugins.sph.kernels import KERNELS, kernel_values, support
 from pmbench_plugins.sph.reconstruct import sph_interpolate, sph_sum
@@ -178,7 +178,7 @@ def test_conductivity_removes_the_contact_blip(sod):
 
 def test_without_viscosity_the_shock_rings(sod):
     res = pmbench.solve(sod, "sph", 200, alpha=0.0, beta=0.0)
-    assert res.status in ("ok", "failed") and (res.ok or "at t =" in res.reason)
+    assert res.ok or "at t =" in res.reason, res.reason  # a blow-up is a failed result with its time
     if res.ok:
         ref = pmbench.errors(sod, pmbench.solve(sod, "sph", 200))
         got = pmbench.errors(sod, res)
@@ -328,9 +328,9 @@ def test_sph_reconstruction_is_a_convex_average(sod):
 
 
 def test_case_variants_resolve():
-    from pmbench.run import case_parameters, get_solver
+    from pmbench.runner import case_parameters
 
-    solver = get_solver("sph")
+    solver = pmbench.load_registry().solver("sph")
     for name, labels in (("sod", {"no-conductivity", "no-viscosity", "dt-over-limit"}),
                          ("sod-periodic", {"energy-lecture"}), ("euler-entropy-wave", {"quintic"})):
         case = pmbench.load_case(name)

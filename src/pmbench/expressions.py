@@ -9,6 +9,11 @@ and plus; comparisons (``<``, ``<=``, ``>``, ``>=``, ``==``, ``!=``, giving
 0/1); and calls of the numpy functions ``sin cos tan exp log sqrt abs tanh
 arctan where minimum maximum heaviside``.
 
+Limits, checked before the parser's work can grow: at most
+:data:`MAX_LENGTH` characters, brackets nested at most :data:`MAX_DEPTH`
+deep (in the text, then in the tree: ``x**x**x...`` nests without brackets),
+and numeric literals with ``|value| < 1e100``.
+
 :meth:`Expression.derivative` differentiates the tree symbolically (the
 characteristic solver needs ``v'(x)`` exactly, not by finite differences).
 Comparisons and ``heaviside`` are piecewise constant, so their derivative is
@@ -72,6 +77,11 @@ ALLOWED_SUMMARY = (
 )
 
 
+MAX_LENGTH = 500
+MAX_DEPTH = 40
+MAX_LITERAL = 1e100
+
+
 class ExpressionError(ValueError):
     """An expression that is not in the whitelist; the message says why in a few words."""
 
@@ -103,10 +113,12 @@ class Expression:
         if _tree is None:
             if not isinstance(source, str):
                 raise ExpressionError(f"expected a string, got {type(source).__name__}")
+            _check_text(source)
             try:
                 tree = ast.parse(source.strip(), mode="eval").body
-            except SyntaxError:
+            except (SyntaxError, ValueError, MemoryError, RecursionError):
                 raise ExpressionError("it is not a valid expression") from None
+            _check_depth(tree)
             _check(tree)
             _tree = tree
         self.source = source
@@ -148,10 +160,36 @@ def _rebuild_tree(source, tree):
     return Expression(source, _tree=tree)
 
 
+def _check_text(source: str) -> None:
+    if len(source) > MAX_LENGTH:
+        raise ExpressionError(f"it has {len(source)} characters (at most {MAX_LENGTH})")
+    depth = deepest = 0
+    for c in source:
+        if c in "([{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif c in ")]}":
+            depth -= 1
+    if deepest > MAX_DEPTH:
+        raise ExpressionError(f"it nests brackets {deepest} deep (at most {MAX_DEPTH})")
+
+
+def _check_depth(tree: ast.AST) -> None:
+    """The depth of the tree, walked without recursion."""
+    stack = [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise ExpressionError(f"it nests operations more than {MAX_DEPTH} deep")
+        stack.extend((child, depth + 1) for child in ast.iter_child_nodes(node))
+
+
 def _check(node: ast.AST) -> None:
     if isinstance(node, ast.Constant):
         if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
-            raise ExpressionError(f"the constant {node.value!r} is not a number")
+            raise ExpressionError(f"the constant {str(node.value)[:40]!r} is not a number")
+        if not abs(node.value) < MAX_LITERAL:  # also NaN; int vs float compares exactly
+            raise ExpressionError(f"it has a number with |value| >= {MAX_LITERAL:g}")
         return
     if isinstance(node, ast.Name):
         if node.id != "x" and node.id not in CONSTANTS:

@@ -31,7 +31,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from .exact import ExactNotAvailable, exact_solution
+from .exact_solutions import ExactNotAvailable, exact_solution
 from .quadrature import integrate
 
 NAN = float("nan")

@@ -36,7 +36,8 @@ class Result:
     * ``diagnostics``: further scalar measures the solver reports (added to
       the results row as ``diag_<name>``).
 
-    The harness fills ``wall_s``, ``params``, ``n`` and ``domain``.
+    The harness fills ``wall_s``, ``timing`` (``wall_s_min``, ``wall_s_spread``,
+    ``repeats``, ``peak_mb``), ``params``, ``n`` and ``domain``.
     """
 
     t: float
@@ -53,6 +54,7 @@ class Result:
     reconstructor: Callable[[np.ndarray], dict] | None = None
     diagnostics: dict[str, float] = field(default_factory=dict)
     wall_s: float = float("nan")
+    timing: dict[str, float] = field(default_factory=dict)
     n: int = 0
     params: dict[str, Any] = field(default_factory=dict)
     domain: Any = None

@@ -1,34 +1,73 @@
-"""The solver contract, and how parameters reach a solver.
+"""The solver protocol: everything pmbench asks of a solver, in one place.
 
-A solver is any object with ``name``, ``family``, ``equations`` (a tuple of
-system names), ``parameters`` (name -> :class:`Param`, or name ->
-``(default, "one-line description")``) and ``solve(case, n, **params) ->
-Result``. Optionally ``supports(case) -> bool`` (default: the case's equations
-are among ``equations``). Subclassing :class:`Solver` is a convenience, not a
-requirement.
+A solver is any object with these attributes (subclassing :class:`Solver`
+is a convenience that fills in the optional ones, not a requirement):
+
+Required
+    ``name``
+        unique, used on the command line and in every table (``"sph"``).
+    ``family``
+        the method family it belongs to (``"sph"``, ``"finite-volume"``);
+        solvers of one family share a colour and an expected cost exponent.
+    ``equations``
+        a tuple of the systems it solves (``("euler",)``; see
+        :data:`pmbench.models.SYSTEMS`).
+    ``parameters``
+        ``{name: Param(default, "one-line meaning", choices=..., check=...)}``.
+        pmbench resolves and checks every value **before** anything runs
+        (solver defaults -> the case's ``[solver.<name>]`` table -> the
+        variant's table -> ``--param``): an unknown name or a bad value is one
+        sentence and exit code 2, never a failed row. ``solve`` then receives
+        the complete set as keyword arguments.
+    ``solve(case, n, **params) -> Result``
+        one run at resolution ``n`` (particles or cells). A failure of the
+        method is a returned ``Result(status="failed", reason="... at t = ...")``;
+        an exception is caught by the harness and recorded the same way.
+        Long loops call :func:`pmbench.check_time` once per step.
+
+Optional (defaults in :class:`Solver`)
+    ``supports(case) -> bool``
+        whether it runs on a case (default: ``case.equations in equations``).
+    ``warmup_n``
+        the resolution of the untimed warm-up run that compiles the numba
+        kernels before the timed one (default :data:`WARMUP_N`).
+    ``stability_defaults``
+        the stability map ``pmbench run --all`` draws for this solver,
+        ``{"case": ..., "param": "cfl", "values": [...], "n": [...]}``
+        (default: none; a solver with a ``cfl`` parameter then gets a map over
+        0.5-4x its default on its first supported case).
+    ``expected_cost_exponent``
+        ``(kind, p)``: how its wall time should grow with n, ``kind`` either
+        ``"per step"`` or ``"total"`` (default: that of its family in
+        :data:`FAMILY_COST`, else ``("per step", 1.0)``).
 """
 
 from __future__ import annotations
 
-import json
-from dataclasses import dataclass
 from typing import Any
 
+from .params import Param, ParameterError, as_param, params_key, resolve  # noqa: F401  (re-exported)
 
-@dataclass(frozen=True)
-class Param:
-    """A solver parameter: default, one-line meaning, and optionally the allowed values."""
-
-    default: Any
-    description: str
-    choices: tuple | None = None
+WARMUP_N = 32
+FAMILY_COST = {
+    "characteristics": ("per step", 1.0),
+    "conservative-particles": ("total", 1.1),  # event-driven, n log n over 10^3..10^6
+    "mls": ("per step", 1.0),
+    "sph": ("per step", 1.0),
+    "finite-volume": ("per step", 1.0),
+}
 
 
 class Solver:
+    """Base class with the protocol's optional parts filled in."""
+
     name: str = ""
     family: str = ""
     equations: tuple[str, ...] = ()
     parameters: dict[str, Param] = {}
+    warmup_n: int = WARMUP_N
+    stability_defaults: dict | None = None
+    expected_cost_exponent: tuple[str, float] | None = None
 
     def supports(self, case) -> bool:
         return case.equations in self.equations
@@ -37,21 +76,11 @@ class Solver:
         raise NotImplementedError
 
 
-class ParameterError(ValueError):
-    """A parameter a solver does not have, or a value of the wrong kind; one sentence."""
-
+# --- reading the protocol from any object ------------------------------------------
 
 def parameter_table(solver) -> dict[str, Param]:
     """The solver's parameters as ``{name: Param}`` whichever form it declared."""
-    out = {}
-    for key, spec in dict(getattr(solver, "parameters", {}) or {}).items():
-        if isinstance(spec, Param):
-            out[key] = spec
-        elif isinstance(spec, tuple) and len(spec) in (2, 3):
-            out[key] = Param(*spec)
-        else:
-            out[key] = Param(spec, "")
-    return out
+    return {key: as_param(spec) for key, spec in dict(getattr(solver, "parameters", {}) or {}).items()}
 
 
 def supports(solver, case) -> bool:
@@ -61,75 +90,49 @@ def supports(solver, case) -> bool:
     return case.equations in tuple(solver.equations)
 
 
-def coerce(value: Any, default: Any, what: str):
-    """Convert a value (a CLI string, a TOML value) to the type of the default."""
-    if isinstance(default, bool):
-        if isinstance(value, bool):
-            return value
-        if isinstance(value, str) and value.lower() in ("true", "1", "yes", "on"):
-            return True
-        if isinstance(value, str) and value.lower() in ("false", "0", "no", "off"):
-            return False
-        raise ParameterError(f"{what} must be true or false, got {value!r}")
-    if isinstance(default, int) and not isinstance(default, bool):
-        if isinstance(value, bool):
-            raise ParameterError(f"{what} must be an integer, got {value!r}")
-        try:
-            f = float(value)
-        except (TypeError, ValueError):
-            raise ParameterError(f"{what} must be an integer, got {value!r}") from None
-        if not f.is_integer():
-            raise ParameterError(f"{what} must be an integer, got {value!r}")
-        return int(f)
-    if isinstance(default, float) or default is None and _looks_numeric(value):
-        if isinstance(value, bool):
-            raise ParameterError(f"{what} must be a number, got {value!r}")
-        try:
-            return float(value)
-        except (TypeError, ValueError):
-            if default is None and isinstance(value, str):
-                return value
-            raise ParameterError(f"{what} must be a number, got {value!r}") from None
-    if isinstance(default, str):
-        if not isinstance(value, str):
-            raise ParameterError(f"{what} must be a string, got {value!r}")
-        return value
-    return value
+def warmup_n(solver) -> int:
+    return int(getattr(solver, "warmup_n", WARMUP_N) or WARMUP_N)
 
 
-def _looks_numeric(value) -> bool:
+def stability_defaults(solver) -> dict | None:
+    return getattr(solver, "stability_defaults", None) or None
+
+
+def expected_cost_exponent(solver) -> tuple[str, float]:
+    decl = getattr(solver, "expected_cost_exponent", None)
+    if decl is not None:
+        return tuple(decl) if isinstance(decl, (tuple, list)) else ("per step", float(decl))
+    return FAMILY_COST.get(getattr(solver, "family", ""), ("per step", 1.0))
+
+
+def problem_with(solver) -> str | None:
+    """What makes an object unusable as a solver (one phrase), or None."""
+    for attr in ("name", "family", "equations", "solve"):
+        if not hasattr(solver, attr):
+            return f"it has no attribute '{attr}'"
+    if not isinstance(solver.name, str) or not solver.name:
+        return "its name is not a non-empty string"
+    if isinstance(solver.equations, str):
+        return "its equations must be a tuple of system names, not a string"
+    if not callable(solver.solve):
+        return "its solve is not callable"
     try:
-        float(value)
-        return not isinstance(value, bool)
-    except (TypeError, ValueError):
-        return False
+        parameter_table(solver)
+    except Exception as exc:
+        return f"its parameters are malformed ({type(exc).__name__}: {exc})"
+    return None
 
 
-def resolve_parameters(solver, overrides: dict, where: str = "") -> dict:
-    """Defaults of the solver updated with ``overrides`` (validated and coerced).
+# --- parameters ----------------------------------------------------------------------
 
-    ``where`` prefixes the message (e.g. the case file and table)."""
-    table = parameter_table(solver)
-    params = {k: p.default for k, p in table.items()}
-    for key, value in overrides.items():
-        label = f"{where}{key}" if where else f"parameter '{key}' of {solver.name}"
-        if key not in table:
-            known = ", ".join(table) or "none"
-            raise ParameterError(f"{label} is not a parameter of {solver.name} (its parameters: {known})")
-        spec = table[key]
-        value = coerce(value, spec.default, label)
-        if spec.choices is not None and value not in spec.choices:
-            raise ParameterError(f"{label} must be one of {', '.join(map(str, spec.choices))}, got {value!r}")
-        params[key] = value
-    return params
+def resolve_parameters(solver, *layers) -> dict:
+    """The solver's full parameter set: defaults, then each layer, a dict of
+    overrides or a ``(where, overrides)`` pair (``where`` prefixes messages)."""
+    pairs = [("", layer) if isinstance(layer, dict) else layer for layer in layers]
+    return resolve(parameter_table(solver), pairs, solver.name)
 
 
-def changed_parameters(solver, params: dict) -> dict:
+def changed_parameters(solver, params: dict) -> dict[str, Any]:
     """The parameters that differ from the solver's defaults."""
     table = parameter_table(solver)
     return {k: v for k, v in params.items() if k not in table or table[k].default != v}
-
-
-def params_key(params: dict) -> str:
-    """A canonical JSON text of a parameter dict (for result rows and resume)."""
-    return json.dumps(params, sort_keys=True, default=str)

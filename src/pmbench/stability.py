@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import re
 
-from .plugins import registry
-from .run import DEFAULT_TIMEOUT, Task, case_parameters, get_case, get_solver, run_matrix
-from .solver import ParameterError, parameter_table, supports
+from .params import ParameterError
+from .runner import DEFAULT_TIMEOUT, case_parameters, make_task, run_matrix
+from .solver import parameter_table, stability_defaults, supports
 from .store import ResultStore
 
 STABILITY_FILE = "stability.csv"
@@ -31,44 +31,36 @@ def reason_class(reason: str) -> str:
     return text.strip(" .;,") or "failed"
 
 
-def _tasks(case, solver, param, values, ns, plugin_paths, timeout):
+def map_tasks(case, solver, param, values, ns, timeout=DEFAULT_TIMEOUT):
+    """One task per (value, n), the swept parameter in the row's ``param``/``value`` columns."""
     if param not in parameter_table(solver):
         raise ParameterError(f"solver {solver.name} has no parameter '{param}' to sweep")
     tasks = []
     for value in values:
         params = case_parameters(case, solver, "", {param: value})
         for n in sorted(ns, reverse=True):
-            tasks.append(Task(case, solver.name, int(n), params, "", tuple(plugin_paths), timeout, profile=False,
-                              annotations={"param": param, "value": float(params[param])}))
+            tasks.append(make_task(case, solver, n, params, "", timeout, profile=False,
+                                   annotations={"param": param, "value": float(params[param])}))
     return tasks
 
 
-def run_map(case, solver, param, values, ns, out_dir, jobs=None, plugin_paths=(), timeout=DEFAULT_TIMEOUT,
-            progress=None, store=None):
+def stability_map(registry, case, solver, param, values, ns, out_dir, jobs=None, timeout=DEFAULT_TIMEOUT,
+                  progress=None, store=None, executor=None, memory_mb=None):
     """Run one stability map and add its rows to ``out_dir/stability.csv``."""
-    case = get_case(case, list(plugin_paths))
-    solver = get_solver(solver, list(plugin_paths))
-    tasks = _tasks(case, solver, param, values, ns, plugin_paths, timeout)
-    store = store or ResultStore(out_dir, filename=STABILITY_FILE, convergence=False, profiles=False)
-    run_matrix(tasks, store, jobs=jobs, progress=progress)
+    case = registry.case(case)
+    solver = registry.solver(solver)
+    tasks = map_tasks(case, solver, param, values, ns, timeout)
+    own = store is None
+    store = store or ResultStore(out_dir, filename=STABILITY_FILE, profiles=False)
+    run_matrix(tasks, store, registry, jobs=jobs, progress=progress, executor=executor, memory_mb=memory_mb)
+    if own:
+        store.flush()
     return store
-
-
-def stability_map(case, solver, cfls=None, dts=None, ns=(), out_dir="reports", jobs=None, plugin_paths=(),
-                  timeout=DEFAULT_TIMEOUT, progress=None, param=None):
-    """``pmbench stability``: sweep cfl (or dt, or another parameter) against n."""
-    if dts and not param:
-        param, values = "dt", dts
-    elif cfls:
-        param, values = param or "cfl", cfls
-    else:
-        raise ParameterError("give the values to sweep with --cfl (or --dt)")
-    return run_map(case, solver, param, values, ns, out_dir, jobs, plugin_paths, timeout, progress)
 
 
 def default_plan(solver, cases):
     """(case name, param, values, ns) of a solver's default map, or None."""
-    decl = getattr(solver, "stability_defaults", None)
+    decl = stability_defaults(solver)
     if decl:
         return decl["case"], decl.get("param", "cfl"), list(decl["values"]), list(decl.get("n", DEFAULT_NS))
     table = parameter_table(solver)
@@ -81,17 +73,18 @@ def default_plan(solver, cases):
     return None
 
 
-def default_maps(reg=None, out_dir="reports", jobs=None, plugin_paths=(), progress=None, timeout=DEFAULT_TIMEOUT,
-                 fresh=False):
-    """The small map per solver that ``pmbench run --all`` includes (``fresh``: forget earlier rows)."""
-    reg = reg or registry(list(plugin_paths))
-    store = ResultStore(out_dir, fresh=fresh, filename=STABILITY_FILE, convergence=False, profiles=False)
-    for name in sorted(reg.solvers):
-        solver = reg.solvers[name]
-        p = default_plan(solver, reg.cases)
-        if p is None or p[0] not in reg.cases:
+def default_maps(registry, out_dir, jobs=None, progress=None, timeout=DEFAULT_TIMEOUT, fresh=False, solvers=None,
+                 executor=None, memory_mb=None):
+    """The small map per solver that ``pmbench run --all`` includes, all in one matrix."""
+    store = ResultStore(out_dir, fresh=fresh, filename=STABILITY_FILE, profiles=False)
+    tasks = []
+    for name in sorted(solvers or registry.solvers):
+        solver = registry.solvers[name]
+        p = default_plan(solver, registry.cases)
+        if p is None or p[0] not in registry.cases:
             continue
         case, param, values, ns = p
-        run_map(reg.cases[case], solver, param, values, ns, out_dir, jobs, plugin_paths, timeout, progress, store)
+        tasks += map_tasks(registry.cases[case], solver, param, values, ns, timeout)
+    run_matrix(tasks, store, registry, jobs=jobs, progress=progress, executor=executor, memory_mb=memory_mb)
+    store.flush()
     return store
-

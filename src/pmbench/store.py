@@ -1,26 +1,46 @@
-"""The output directory of a run: ``results.csv``, ``convergence.csv`` and the
-stored profiles, each written atomically (temporary file + rename), so a run
-killed at any moment leaves the previous or the new file, never a partial one,
-and a re-run reuses the finished rows."""
+"""The output directory of a run: ``results.csv`` (and ``stability.csv``,
+``scaling.csv``), the stored profiles and ``meta.json``.
+
+Nothing written half, nothing lost:
+
+* every file is written atomically (temporary file, fsync, rename): a run
+  killed at any moment leaves the old or the new file, never a part;
+* each finished row is first appended to ``<file>.log`` (one JSON line, under
+  an exclusive ``flock`` on ``.pmbench.lock``) and the CSV is rewritten from
+  CSV + log at most every :data:`COMPACT_EVERY` seconds and at the end, so two
+  ``pmbench run`` commands writing into one directory merge their rows;
+* rows are reused by a re-run only when ``meta.json``'s build identity (code,
+  machine, numerical stack: :mod:`pmbench.build`) matches this one; otherwise
+  the directory's results start afresh (and the caller says so).
+"""
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
+import math
 import os
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from .metrics import convergence_order
+from . import build
 
 FIRST_COLUMNS = [
-    "case", "solver", "variant", "n", "status", "reason", "t", "wall_s", "steps",
-    "particle_steps_per_s", "family", "equations", "params", "events",
+    "case", "solver", "variant", "n", "status", "verdict", "reason", "t", "wall_s", "wall_s_min", "wall_s_spread",
+    "repeats", "peak_mb", "steps", "particle_steps_per_s", "family", "equations", "params", "events",
 ]
 KEY = ("case", "solver", "variant", "n", "params")
 PROFILE_DIR = "profiles"
+LOCK_FILE = ".pmbench.lock"
+COMPACT_EVERY = 2.0
+RESULT_FILES = ("results.csv", "stability.csv", "scaling.csv", "convergence.csv", "verdicts.csv")
+TEXT_COLUMNS = ("case", "solver", "variant", "status", "verdict", "reason", "params", "events", "family",
+                "equations", "param", "host", "verdict_detail", "expected_failure")
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -36,10 +56,8 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
     except BaseException:
-        try:
+        with contextlib.suppress(OSError):
             os.unlink(tmp)
-        except OSError:
-            pass
         raise
 
 
@@ -51,8 +69,26 @@ def atomic_write_csv(path: Path, frame: pd.DataFrame) -> None:
     atomic_write_text(path, frame.to_csv(index=False))
 
 
+@contextlib.contextmanager
+def locked(out_dir):
+    """An exclusive lock on the output directory (released when the process dies)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with open(out_dir / LOCK_FILE, "a+") as fh:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+
+
 def row_key(row) -> tuple:
-    return tuple(str(row.get(k, "")) if k != "n" else int(row.get("n", 0)) for k in KEY)
+    n = row.get("n", 0)
+    try:
+        n = int(n)
+    except (TypeError, ValueError):
+        n = 0
+    return tuple(n if k == "n" else str(row.get(k, "") if row.get(k) is not None else "") for k in KEY)
 
 
 def order_columns(frame: pd.DataFrame) -> pd.DataFrame:
@@ -62,79 +98,139 @@ def order_columns(frame: pd.DataFrame) -> pd.DataFrame:
 
 
 def read_csv(path: Path) -> pd.DataFrame:
-    frame = pd.read_csv(path, keep_default_na=False, na_values=["", "nan", "NaN"])
-    for c in ("case", "solver", "variant", "status", "reason", "params", "events", "family", "equations", "param"):
+    frame = pd.read_csv(path, keep_default_na=False, na_values=["", "nan", "NaN"], low_memory=False)
+    for c in TEXT_COLUMNS:
         if c in frame:
             col = frame[c].astype(object)
             frame[c] = col.where(col.notna(), "").astype(str)
     return frame
 
 
-def convergence_table(results: pd.DataFrame, fields_of=None) -> pd.DataFrame:
-    """One row per (case, solver, variant, params, field): fitted and last pairwise order of L1."""
+def _json_value(v):
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (np.floating,)):
+        return float(v)
+    if isinstance(v, (np.bool_,)):
+        return bool(v)
+    return str(v)
+
+
+def _read_log(path: Path) -> list[dict]:
+    """The complete JSON lines of a row log (a line cut by a kill is skipped)."""
     rows = []
-    if results.empty:
-        return pd.DataFrame(columns=["case", "solver", "variant", "params", "field", "order_fit", "order_last", "n_min", "n_max"])
-    for (case, solver, variant, params), g in results.groupby(["case", "solver", "variant", "params"], sort=True):
-        g = g[g["status"] == "ok"]
-        for col in sorted(c for c in results.columns if c.startswith("l1_")):
-            field = col[3:]
-            vals = g[["n", col]].dropna()
-            if vals.empty:
-                continue
-            fit, last = convergence_order(vals["n"].to_numpy(), vals[col].to_numpy())
-            rows.append(dict(case=case, solver=solver, variant=variant, params=params, field=field,
-                             order_fit=fit, order_last=last, n_min=int(vals["n"].min()), n_max=int(vals["n"].max())))
-    return pd.DataFrame(rows, columns=["case", "solver", "variant", "params", "field", "order_fit", "order_last", "n_min", "n_max"])
+    try:
+        with open(path, "rb") as fh:
+            for line in fh:
+                if not line.endswith(b"\n"):
+                    break
+                try:
+                    rec = json.loads(line)
+                except ValueError:
+                    continue
+                if isinstance(rec, dict):
+                    rows.append(rec)
+    except FileNotFoundError:
+        pass
+    return rows
+
+
+def _clean(rec: dict) -> dict:
+    rec = {k: (float("nan") if v is None else v) for k, v in rec.items()}
+    rec["variant"] = rec.get("variant") or ""
+    return rec
+
+
+def read_rows(path: Path) -> list[dict]:
+    """The rows of a store file: its CSV and the rows logged since it was last written."""
+    rows: dict[tuple, dict] = {}
+    path = Path(path)
+    if path.exists():
+        try:
+            frame = read_csv(path)
+        except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, ValueError):
+            frame = pd.DataFrame()
+        for rec in frame.to_dict("records"):
+            if "case" in rec and "n" in rec:
+                rec = _clean(rec)
+                rows[row_key(rec)] = rec
+    for rec in _read_log(path.with_name(path.name + ".log")):
+        if "case" in rec and "n" in rec:
+            rec = _clean(rec)
+            rows[row_key(rec)] = rec
+    return list(rows.values())
+
+
+def read_results(path: Path) -> pd.DataFrame:
+    """A store file as a DataFrame (CSV and log), columns in the standard order."""
+    rows = read_rows(path)
+    if not rows:
+        return pd.DataFrame(columns=FIRST_COLUMNS)
+    frame = order_columns(pd.DataFrame(rows))
+    for c in TEXT_COLUMNS:
+        if c in frame:
+            col = frame[c].astype(object)
+            frame[c] = col.where(col.notna(), "").astype(str)
+    return frame
 
 
 class ResultStore:
-    """Rows of ``results.csv`` in memory, mirrored to disk after every change."""
+    """The rows of one store file (``results.csv`` by default) of an output directory."""
 
-    def __init__(self, out_dir, fresh: bool = False, filename: str = "results.csv", convergence: bool = True,
-                 profiles: bool = True):
+    def __init__(self, out_dir, fresh: bool = False, filename: str = "results.csv", profiles: bool = True):
         self.dir = Path(out_dir)
         self.dir.mkdir(parents=True, exist_ok=True)
         self.path = self.dir / filename
-        self.convergence = convergence
+        self.log = self.dir / (filename + ".log")
         self.profiles = profiles
-        self._conv_written = float("-inf")
-        self.rows: dict[tuple, dict] = {}
-        if not fresh and self.path.exists():
-            try:
-                frame = read_csv(self.path)
-            except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError):
-                frame = pd.DataFrame()
-            for rec in frame.to_dict("records"):
-                if "case" in rec and "n" in rec:
-                    rec["variant"] = rec.get("variant") or ""
-                    self.rows[row_key(rec)] = rec
+        self._compacted = time.monotonic()
+        with locked(self.dir):
+            if fresh:
+                self.path.unlink(missing_ok=True)
+                self.log.unlink(missing_ok=True)
+            self.rows: dict[tuple, dict] = {row_key(r): r for r in read_rows(self.path)}
 
-    def has(self, key) -> bool:
-        return key in self.rows
+    def has(self, key, retry_timeouts: bool = False) -> bool:
+        row = self.rows.get(key)
+        if row is None:
+            return False
+        if retry_timeouts and str(row.get("timed_out", "")).lower() in ("true", "1", "1.0"):
+            return False
+        return True
 
     def add(self, row: dict, profile: dict | None = None) -> None:
+        """Keep a finished row: its profile file, then one logged line; the CSV follows."""
         if profile and self.profiles:
             self.write_profile(row, profile)
         self.rows[row_key(row)] = row
-        self.flush(final=False)
+        line = json.dumps(row, default=_json_value, allow_nan=True) + "\n"
+        with locked(self.dir):
+            with open(self.log, "a", encoding="utf-8") as fh:
+                fh.write(line)
+                fh.flush()
+                os.fsync(fh.fileno())
+            if time.monotonic() - self._compacted > COMPACT_EVERY:
+                self._compact()
+
+    def flush(self) -> None:
+        """Rewrite the CSV from the CSV and the log (every writer's rows), then empty the log."""
+        with locked(self.dir):
+            self._compact()
+
+    def _compact(self) -> None:
+        merged = {row_key(r): r for r in read_rows(self.path)}
+        for key, row in self.rows.items():
+            merged.setdefault(key, row)
+        self.rows.update(merged)
+        frame = order_columns(pd.DataFrame(list(merged.values()))) if merged else pd.DataFrame(columns=FIRST_COLUMNS)
+        atomic_write_csv(self.path, frame)
+        self.log.unlink(missing_ok=True)
+        self._compacted = time.monotonic()
 
     def frame(self) -> pd.DataFrame:
         if not self.rows:
             return pd.DataFrame(columns=FIRST_COLUMNS)
         return order_columns(pd.DataFrame(list(self.rows.values())))
-
-    def flush(self, final: bool = True) -> None:
-        """Rewrite results.csv (atomically); convergence.csv too when ``final``
-        or when it was last written more than 5 s ago (it costs ~0.1 s)."""
-        import time
-
-        frame = self.frame()
-        atomic_write_csv(self.path, frame)
-        now = time.monotonic()
-        if self.convergence and (final or now - self._conv_written > 5.0):
-            atomic_write_csv(self.dir / "convergence.csv", convergence_table(frame))
-            self._conv_written = now
 
     # --- profiles ---------------------------------------------------------------
     @staticmethod
@@ -171,3 +267,36 @@ def load_profile(out_dir, row) -> dict | None:
             else:
                 out[k] = v
         return out
+
+
+def open_output(out_dir, command: str, cases, fresh: bool = False) -> tuple[bool, str]:
+    """Prepare an output directory for a run: when its rows came from another
+    build (or ``fresh``), its results start afresh; ``meta.json`` records this
+    run's build, command and cases. Returns (fresh, note) with note the one
+    line to tell the user ('' when nothing needs saying)."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    note = ""
+    with locked(out):
+        old = build.load(out)
+        current = build.collect(command)
+        has_rows = any((out / f).exists() or (out / (f + ".log")).exists() for f in RESULT_FILES)
+        if not fresh and has_rows and old is not None and not build.same_build(old, current):
+            note = f"the results in {out} came from other code or another machine; running afresh"
+            fresh = True
+        if fresh:
+            for f in RESULT_FILES:
+                (out / f).unlink(missing_ok=True)
+                (out / (f + ".log")).unlink(missing_ok=True)
+        keep = {} if fresh else (old or {})
+        current["cases"] = {**keep.get("cases", {}), **{c.name: build.case_info(c) for c in cases}}
+        current["commands"] = [c for c in keep.get("commands", []) if c != command] + [command]
+        build.save(out, current)
+    return fresh, note
+
+
+def finite(v) -> bool:
+    try:
+        return math.isfinite(float(v))
+    except (TypeError, ValueError):
+        return False

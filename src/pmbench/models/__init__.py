@@ -3,7 +3,7 @@
 ``SYSTEMS[name]`` is the system object for a case's ``equations``.
 """
 
-from .base import EquationSystem, Parameter, StateError
+from .base import EquationSystem, StateError
 from .continuity import Continuity
 from .euler import Euler
 from .fluxes import FLUXES, Flux
@@ -14,4 +14,4 @@ SYSTEMS: dict[str, EquationSystem] = {
     s.name: s for s in (Continuity(), Scalar(), ShallowWater(), Euler())
 }
 
-__all__ = ["SYSTEMS", "EquationSystem", "Parameter", "StateError", "Flux", "FLUXES"]
+__all__ = ["SYSTEMS", "EquationSystem", "StateError", "Flux", "FLUXES"]

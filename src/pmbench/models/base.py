@@ -10,20 +10,10 @@ domain and ``scale = int scale_density(U0) dx`` (see :meth:`scale_densities`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any, Callable
 
 import numpy as np
 
-
-@dataclass(frozen=True)
-class Parameter:
-    """A parameter of the equations: default (None = required), meaning, and a
-    check that returns an error text for a bad value (or None)."""
-
-    default: Any
-    description: str
-    check: Callable[[Any], str | None] | None = None
+from ..params import Param, non_negative, positive  # noqa: F401  (the systems' parameters)
 
 
 class StateError(ValueError):
@@ -36,7 +26,7 @@ class EquationSystem:
     name: str = ""
     fields: tuple[str, ...] = ()
     conserved: tuple[str, ...] = ()
-    parameters: dict[str, Parameter] = {}
+    parameters: dict[str, Param] = {}
 
     # --- parameters and states ------------------------------------------------
     def check_state_value(self, field: str, value: float, params: dict) -> str | None:
@@ -63,11 +53,3 @@ class EquationSystem:
     def max_speed(self, q: dict[str, np.ndarray], params: dict, x=None) -> np.ndarray:
         """The largest characteristic speed |lambda| at each point."""
         raise NotImplementedError
-
-
-def positive(v) -> str | None:
-    return None if v > 0 else "a positive number"
-
-
-def non_negative(v) -> str | None:
-    return None if v >= 0 else "a non-negative number"

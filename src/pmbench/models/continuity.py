@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..expressions import Expression
-from .base import EquationSystem, Parameter, positive
+from .base import EquationSystem, Param, positive
 
 
 class Continuity(EquationSystem):
@@ -19,8 +19,8 @@ class Continuity(EquationSystem):
     fields = ("rho",)
     conserved = ("mass",)
     parameters = {
-        "velocity": Parameter(None, "velocity field v(x), an expression in x, positive on the domain"),
-        "velocity_dx": Parameter("", "its derivative v'(x); taken symbolically from velocity when empty"),
+        "velocity": Param(None, "velocity field v(x), an expression in x, positive on the domain"),
+        "velocity_dx": Param("", "its derivative v'(x); taken symbolically from velocity when empty"),
     }
 
     def check_state_value(self, field, value, params):

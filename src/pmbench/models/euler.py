@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import EquationSystem, Parameter, positive
+from .base import EquationSystem, Param, positive
 
 
 class Euler(EquationSystem):
     name = "euler"
     fields = ("rho", "u", "p")
     conserved = ("mass", "momentum", "energy")
-    parameters = {"gamma": Parameter(1.4, "ratio of specific heats gamma (> 1)", lambda v: None if v > 1 else "a number greater than 1")}
+    parameters = {"gamma": Param(1.4, "ratio of specific heats gamma (> 1)", check=lambda v: None if v > 1 else "a number greater than 1")}
 
     def check_state_value(self, field, value, params):
         return positive(value) if field in ("rho", "p") else None

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import EquationSystem, Parameter
+from .base import EquationSystem, Param
 from .fluxes import FLUXES, Flux
 
 
@@ -23,8 +23,8 @@ class Scalar(EquationSystem):
     fields = ("u",)
     conserved = ("mass",)
     parameters = {
-        "flux": Parameter("burgers", "flux f(u): " + ", ".join(f"{k} {v.formula}" for k, v in FLUXES.items()), _check_flux),
-        "M": Parameter(0.5, "Buckley-Leverett mobility ratio M in u^2/(u^2 + M(1-u)^2)", lambda v: None if v > 0 else "a positive number"),
+        "flux": Param("burgers", "flux f(u): " + ", ".join(f"{k} {v.formula}" for k, v in FLUXES.items()), check=_check_flux),
+        "M": Param(0.5, "Buckley-Leverett mobility ratio M in u^2/(u^2 + M(1-u)^2)", check=lambda v: None if v > 0 else "a positive number"),
     }
 
     @staticmethod

@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import EquationSystem, Parameter, non_negative, positive
+from .base import EquationSystem, Param, non_negative, positive
 
 
 class ShallowWater(EquationSystem):
     name = "shallow_water"
     fields = ("h", "u")
     conserved = ("mass", "momentum")
-    parameters = {"g": Parameter(9.81, "gravitational acceleration g", positive)}
+    parameters = {"g": Param(9.81, "gravitational acceleration g", check=positive)}
 
     def check_state_value(self, field, value, params):
         return non_negative(value) if field == "h" else None

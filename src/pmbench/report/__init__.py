@@ -12,8 +12,8 @@ from pathlib import Path
 import pandas as pd
 
 from ..models import SYSTEMS
-from ..store import atomic_write_bytes, atomic_write_text, read_csv
-from . import meta
+from ..store import atomic_write_bytes, atomic_write_text, read_csv, read_results
+from .. import build as meta
 from .colors import Palette, label
 from .page import Page
 
@@ -88,25 +88,6 @@ def summary_rows(results: pd.DataFrame, convergence: pd.DataFrame, cases: dict):
     return headers, rows, classes
 
 
-def same_build(out_dir) -> bool:
-    """Whether the rows in out_dir came from this code on this machine (so a
-    re-run may reuse them): an interrupted run resumes, a sample report from
-    elsewhere is not mistaken for results."""
-    old = meta.load(out_dir)
-    return old is None or meta.build_id(old) == meta.build_id(meta.collect(None))
-
-
-def record_run(out_dir, command: str, cases, fresh: bool = False) -> None:
-    """Store the header of the report (machine, versions, command, the cases'
-    titles) in ``meta.json`` when a run starts, merged with what is there
-    unless the run starts afresh."""
-    old = {} if fresh else (meta.load(out_dir) or {})
-    info = meta.collect(command, {**old.get("cases", {}), **{c.name: meta.case_info(c) for c in cases}})
-    commands = [c for c in old.get("commands", []) if c != command] + [command]
-    info["commands"] = commands
-    meta.save(out_dir, info)
-
-
 ROUND_OFF = 1e-12  # errors below this at every n are round-off: no order to fit
 DIAGNOSTIC_PREFIXES = ("blip_p", "wall_rho", "overshoot_", "tv_excess_", "front_rel_error")
 
@@ -128,17 +109,17 @@ def build_report(out_dir, jobs: int | None = None) -> Path:
     stored profiles and ``meta.json`` (no solver runs); figures are drawn in
     ``jobs`` processes (default: cores)."""
     out = Path(out_dir)
-    from ..store import FIRST_COLUMNS
+    from ..convergence import convergence_table
 
-    results = read_csv(out / "results.csv") if (out / "results.csv").exists() else pd.DataFrame(columns=FIRST_COLUMNS)
-    conv = read_csv(out / "convergence.csv") if (out / "convergence.csv").exists() else pd.DataFrame()
-    stab = read_csv(out / "stability.csv") if (out / "stability.csv").exists() else pd.DataFrame()
+    results = read_results(out / "results.csv")
+    conv = read_csv(out / "convergence.csv") if (out / "convergence.csv").exists() else convergence_table(results)
+    stab = read_results(out / "stability.csv")
     scal = read_csv(out / "scaling.csv") if (out / "scaling.csv").exists() else pd.DataFrame()
     info = meta.load(out)
     if info is None:  # a directory from elsewhere: describe this machine, cases from the registry
-        from ..plugins import registry
+        from ..registry import load_registry
 
-        reg = registry()
+        reg = load_registry()
         info = meta.collect("", {n: meta.case_info(c) for n, c in reg.cases.items() if n in set(results.get("case", []))})
     cases = _case_meta(results, info.get("cases", {}))
     palette = Palette(set(results.get("solver", [])) | set(stab.get("solver", [])) | set(scal.get("solver", [])))

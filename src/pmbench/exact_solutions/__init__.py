@@ -15,21 +15,19 @@
 
 Anything else raises :class:`ExactNotAvailable` with the reason.
 
-The package itself is callable: ``pmbench.exact(case, x, t=None)`` is
-:func:`sample_case` (the public API names the function and the package alike).
+The public ``pmbench.exact(case, x, t=None)`` is :func:`sample` after the
+case is looked up by name.
 """
 
 from __future__ import annotations
 
-import sys
-import types
 from collections import OrderedDict
 
 import numpy as np
 
 from .base import WAVE_KINDS, ExactNotAvailable, ExactSolution, Wave
 
-__all__ = ["exact_solution", "sample_case", "ExactSolution", "ExactNotAvailable", "Wave", "WAVE_KINDS"]
+__all__ = ["exact_solution", "sample", "ExactSolution", "ExactNotAvailable", "Wave", "WAVE_KINDS"]
 
 
 def _riemann_problem(system, params, left, right, x0):
@@ -272,18 +270,6 @@ def exact_solution(case) -> ExactSolution:
     return sol
 
 
-def sample_case(case, x, t=None) -> dict:
-    """The exact primitive fields of a case (object, name, path or dict) at
-    points x and time t (default: the case's ``t_end``)."""
-    from ..run import get_case
-
-    case = get_case(case)
+def sample(case, x, t=None) -> dict:
+    """The exact primitive fields of a Case at points x and time t (default: its ``t_end``)."""
     return exact_solution(case).sample(np.asarray(x, dtype=float), case.run.t_end if t is None else float(t))
-
-
-class _CallableModule(types.ModuleType):
-    def __call__(self, case, x, t=None):
-        return sample_case(case, x, t)
-
-
-sys.modules[__name__].__class__ = _CallableModule

@@ -1,4 +1,6 @@
-"""Plugin loading and the registry of solvers and cases.
+"""The registry: the solvers and cases of every plugin, built once from the
+plugin sources and then passed down (``registry.case(...)``,
+``registry.solver(...)``).
 
 Order: the built-in plugins (:data:`DEFAULT_PLUGINS`: the solver families in
 ``plugins/``, installed as ``pmbench_plugins``, and the standard cases), then
@@ -28,7 +30,7 @@ import pluggy
 
 from . import hookspecs
 from .case import Case, CaseError, case_from_dict, load_case_file
-from .solver import parameter_table
+from .solver import problem_with
 
 DEFAULT_PLUGINS = (
     "pmbench.builtin_cases",
@@ -40,16 +42,6 @@ DEFAULT_PLUGINS = (
 )
 ENTRY_POINT_GROUP = "pmbench"
 ENV_VAR = "PMBENCH_PLUGINS"
-
-
-@dataclass
-class Registry:
-    """The solvers and cases the loaded plugins provide, and what went wrong."""
-
-    solvers: dict = field(default_factory=dict)
-    cases: dict = field(default_factory=dict)
-    problems: list[str] = field(default_factory=list)
-    plugin_names: list[str] = field(default_factory=list)
 
 
 def _one_line(exc: BaseException) -> str:
@@ -177,33 +169,16 @@ def build_plugin_manager(plugin_paths=(), builtins=DEFAULT_PLUGINS, entry_points
     return pm, problems
 
 
-def _check_solver(solver) -> str | None:
-    for attr in ("name", "family", "equations", "solve"):
-        if not hasattr(solver, attr):
-            return f"it has no attribute '{attr}'"
-    if not isinstance(solver.name, str) or not solver.name:
-        return "its name is not a non-empty string"
-    if isinstance(solver.equations, str):
-        return "its equations must be a tuple of system names, not a string"
-    if not callable(solver.solve):
-        return "its solve is not callable"
-    try:
-        parameter_table(solver)
-    except Exception as exc:
-        return f"its parameters are malformed ({_one_line(exc)})"
-    return None
-
-
-def collect(pm, problems=None) -> Registry:
+def collect(pm, problems=None, plugin_paths=()) -> "Registry":
     """Call each plugin's hooks, one plugin at a time, so a failing hook loses only that plugin's items."""
-    reg = Registry(problems=list(problems or []))
+    reg = Registry(problems=list(problems or []), plugin_paths=tuple(plugin_paths))
     reg.plugin_names = [name for name, _ in pm.list_name_plugin()]
 
     for impl in pm.hook.pmbench_register_solvers.get_hookimpls():  # registration order: built-ins first
         label = impl.plugin_name.removeprefix("local:")
 
         def register(solver, _label=label):
-            problem = _check_solver(solver)
+            problem = problem_with(solver)
             if problem:
                 reg.problems.append(f"a solver from plugin {_label} left out: {problem}")
                 return
@@ -260,18 +235,70 @@ def _cases_from(item):
         yield None, f"cannot register {item!r} as a case ({exc})"
 
 
-_CACHE: dict[tuple, Registry] = {}
+class UnknownName(LookupError):
+    """A case or solver name that is not registered (one sentence)."""
 
 
-def registry(plugin_paths=None, refresh: bool = False) -> Registry:
-    """The registry with the folders of ``PMBENCH_PLUGINS`` and then ``plugin_paths``, cached per process."""
-    paths = []
+@dataclass
+class Registry:
+    """The solvers and cases the loaded plugins provide, what went wrong while
+    loading them, and the local plugin paths it was built from (so a worker
+    process can build the same registry)."""
+
+    solvers: dict = field(default_factory=dict)
+    cases: dict = field(default_factory=dict)
+    problems: list[str] = field(default_factory=list)
+    plugin_names: list[str] = field(default_factory=list)
+    plugin_paths: tuple = ()
+
+    def case(self, source) -> Case:
+        """A Case from a Case, a dict shaped like a case file, a path to a TOML
+        file, or a registered name."""
+        if isinstance(source, Case):
+            return source
+        if isinstance(source, dict):
+            return case_from_dict(source)
+        text = str(source)
+        if text in self.cases:
+            return self.cases[text]
+        if text.endswith(".toml") or os.path.sep in text or os.path.exists(text):
+            return load_case_file(text)
+        raise UnknownName(f"no case named '{text}' (known: {', '.join(sorted(self.cases)) or 'none'})")
+
+    def solver(self, source):
+        """A solver object from a registered name (an object is returned as it is)."""
+        if not isinstance(source, str):
+            return source
+        if source in self.solvers:
+            return self.solvers[source]
+        raise UnknownName(f"no solver named '{source}' (known: {', '.join(sorted(self.solvers)) or 'none'})")
+
+    def solvers_for(self, case, names=None) -> list:
+        """The solvers (all, or those named) that run on a case, sorted by name."""
+        from .solver import supports
+
+        picked = [self.solver(n) for n in (names or sorted(self.solvers))]
+        return [s for s in picked if supports(s, case)]
+
+
+def resolved_plugin_paths(plugin_paths=None) -> tuple[str, ...]:
+    """``PMBENCH_PLUGINS`` then ``plugin_paths``, as absolute paths without repeats."""
+    paths: list[str] = []
     for p in [*env_plugin_paths(), *(plugin_paths or ())]:
         p = str(Path(p).resolve())
         if p not in paths:
             paths.append(p)
-    paths = tuple(paths)
+    return tuple(paths)
+
+
+_CACHE: dict[tuple, Registry] = {}
+
+
+def load_registry(plugin_paths=None, refresh: bool = False) -> Registry:
+    """The registry of the built-in plugins, the entry points, ``PMBENCH_PLUGINS``
+    and ``plugin_paths``; built once per process for each set of paths."""
+    paths = resolved_plugin_paths(plugin_paths)
     if refresh or paths not in _CACHE:
         pm, problems = build_plugin_manager(paths)
-        _CACHE[paths] = collect(pm, problems)
+        _CACHE[paths] = collect(pm, problems, paths)
     return _CACHE[paths]

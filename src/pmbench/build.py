@@ -1,6 +1,7 @@
-"""The header of a report: what produced it, where and when, so one report can
-be compared with another. Stored as ``meta.json`` beside the CSV files when a
-run is made, so ``pmbench report`` rebuilds the very same page later."""
+"""The build identity of a results directory: what produced its rows, where
+and when (``meta.json`` beside the CSV files). Rows are reused on a re-run only
+when the build matches (:func:`build_id`), so rows from other code or another
+machine are never mixed with new ones; the report shows it as its header."""
 
 from __future__ import annotations
 
@@ -11,22 +12,28 @@ import platform
 import subprocess
 from pathlib import Path
 
-from .. import __version__
+from . import __version__
 
 META_FILE = "meta.json"
 
 
 def _git_commit() -> str:
-    for where in (Path.cwd(), Path(__file__).resolve().parent):
+    """The commit of pmbench's own source (an editable install, or a run from its checkout)."""
+    here = Path(__file__).resolve().parent
+    places = [here]
+    if (Path.cwd() / "src" / "pmbench").is_dir():
+        places.append(Path.cwd())
+    for where in places:
         try:
             out = subprocess.run(["git", "-C", str(where), "rev-parse", "--short=12", "HEAD"], capture_output=True,
                                  text=True, timeout=5)
-        except (OSError, subprocess.SubprocessError):
-            continue
-        if out.returncode == 0 and out.stdout.strip():
+            if out.returncode != 0 or not out.stdout.strip():
+                continue
             dirty = subprocess.run(["git", "-C", str(where), "status", "--porcelain", "--untracked-files=no"],
                                    capture_output=True, text=True, timeout=5).stdout.strip()
-            return out.stdout.strip() + (" (with uncommitted changes)" if dirty else "")
+        except (OSError, subprocess.SubprocessError):
+            continue
+        return out.stdout.strip() + (" (with uncommitted changes)" if dirty else "")
     return ""
 
 
@@ -72,7 +79,7 @@ def case_info(case) -> dict:
 
 
 def save(out_dir, meta: dict) -> None:
-    from ..store import atomic_write_text
+    from .store import atomic_write_text
 
     atomic_write_text(Path(out_dir) / META_FILE, json.dumps(meta, indent=1, sort_keys=True))
 
@@ -81,4 +88,13 @@ def load(out_dir) -> dict | None:
     path = Path(out_dir) / META_FILE
     if not path.exists():
         return None
-    return json.loads(path.read_text())
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def same_build(info: dict | None, current: dict | None = None) -> bool:
+    """Whether rows recorded under ``info`` came from this code on this machine."""
+    return info is None or build_id(info) == build_id(current or collect(None))

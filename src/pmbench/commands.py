@@ -1,0 +1,203 @@
+"""One library function per ``pmbench`` command, with the CLI's behaviour,
+so a study is also run from Python: ``pmbench.commands.run(["sod"], out=...)``.
+
+Each takes a registry (or builds the default one), reports what a user
+should read through ``say`` (one line each; the CLI prints them on stderr)
+and returns a summary; bad input raises the one-sentence errors the CLI
+turns into exit code 2 (:class:`~pmbench.case.CaseError`,
+:class:`~pmbench.params.ParameterError`, :class:`~pmbench.registry.UnknownName`,
+:class:`UsageError`).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+DEFAULT_OUT = "reports/latest"
+
+
+class UsageError(Exception):
+    """Bad input from the user: printed as one sentence, exit code 2."""
+
+
+def _say(line: str) -> None:
+    print(f"pmbench: {line}", file=sys.stderr)
+
+
+def _registry(registry, plugin_paths, say):
+    if registry is None:
+        from .registry import load_registry
+
+        registry = load_registry(plugin_paths)
+        for problem in registry.problems:
+            say(problem)
+    return registry
+
+
+@dataclass
+class RunSummary:
+    """What ``run`` did: the rows, the verdict counts, where the files are, the exit code."""
+
+    out: Path
+    frame: object = None
+    elapsed: float = 0.0
+    report: Path | None = None
+    counts: dict = field(default_factory=dict)
+    exit_code: int = 0
+    notes: list = field(default_factory=list)
+
+
+def select_cases(registry, names=(), all_cases: bool = False):
+    if all_cases:
+        return [registry.cases[k] for k in sorted(registry.cases)]
+    if not names:
+        raise UsageError("name at least one case (or a TOML file), or use --all")
+    return [registry.case(c) for c in names]
+
+
+def run(cases=(), *, all_cases: bool = False, solvers=None, ns=None, params=None, full: bool = False,
+        out=DEFAULT_OUT, fresh: bool = False, jobs=None, timeout: float = 120.0, memory_mb=None,
+        stability: bool | None = None, report: bool = True, gate: bool = True, retry_timeouts: bool = False,
+        registry=None, plugin_paths=None, executor=None, progress=None, command: str = "", say=_say) -> RunSummary:
+    """``pmbench run``: the matrix, the default stability maps (with ``all_cases``
+    unless ``stability`` says otherwise), the verdicts and the report."""
+    from .runner import plan, run_matrix
+    from .store import ResultStore, open_output
+
+    registry = _registry(registry, plugin_paths, say)
+    chosen = select_cases(registry, cases, all_cases)
+    for s in solvers or []:
+        registry.solver(s)
+    tasks = plan(registry, chosen, solvers, ns, params or {}, full=full, timeout=timeout)
+    if not tasks:
+        raise UsageError("no selected solver supports the selected cases")
+    fresh, note = open_output(out, command, chosen, fresh)
+    if note:
+        say(note)
+    store = ResultStore(out, fresh=fresh)
+    t0 = time.monotonic()
+    try:
+        run_matrix(tasks, store, registry, jobs=jobs, executor=executor, progress=progress, memory_mb=memory_mb,
+                   retry_timeouts=retry_timeouts)
+    finally:
+        store.flush()
+    if stability if stability is not None else all_cases:
+        from .stability import default_maps
+
+        default_maps(registry, out, jobs=jobs, progress=progress, timeout=timeout, fresh=fresh, solvers=solvers,
+                     executor=executor, memory_mb=memory_mb)
+    summary = RunSummary(out=Path(out), frame=store.frame(), elapsed=time.monotonic() - t0)
+    _write_derived(Path(out), summary.frame)
+    frame = summary.frame
+    failed = int((frame["status"] == "failed").sum()) if len(frame) else 0
+    summary.counts = {"runs": len(frame), "failed": failed}
+    say(f"{len(frame)} runs ({failed} failed) in {summary.elapsed:.1f} s; results in {store.path}")
+    if report:
+        summary.report = build_report(out, say=say)
+    return summary
+
+
+def _write_derived(out: Path, frame) -> None:
+    """convergence.csv from the rows (fitted and last pairwise orders)."""
+    from .convergence import convergence_table
+    from .store import atomic_write_csv, locked, read_results
+
+    with locked(out):
+        rows = read_results(out / "results.csv") if (out / "results.csv").exists() else frame
+        atomic_write_csv(out / "convergence.csv", convergence_table(rows))
+
+
+def build_report(out, say=_say) -> Path:
+    """``pmbench report DIR``: rebuild the page from DIR's files (no solver runs)."""
+    from .report import build_report as _build
+
+    from .store import RESULT_FILES
+
+    out = Path(out)
+    if not any((out / f).exists() or (out / (f + ".log")).exists() for f in RESULT_FILES):
+        raise UsageError(f"{out} holds no results (run pmbench run --out {out} first)")
+    page = _build(out)
+    say(f"report {page}")
+    return page
+
+
+def stability(case, solver, *, param=None, values=None, ns=(), out=DEFAULT_OUT, jobs=None, timeout=120.0,
+              memory_mb=None, report: bool = True, registry=None, plugin_paths=None, executor=None, progress=None,
+              command: str = "", say=_say):
+    """``pmbench stability``: one map of outcomes over (param value) x n."""
+    from .stability import stability_map
+    from .store import open_output
+
+    registry = _registry(registry, plugin_paths, say)
+    if not values:
+        raise UsageError("give the values to sweep with --cfl, --dt or --values")
+    case = registry.case(case)
+    fresh, note = open_output(out, command, [case])
+    if note:
+        say(note)
+    store = stability_map(registry, case, solver, param or "cfl", values, ns, out, jobs=jobs, timeout=timeout,
+                          progress=progress, executor=executor, memory_mb=memory_mb)
+    if report:
+        build_report(out, say=say)
+    return store
+
+
+def scaling(case, solver, ns, *, repeat: int = 1, out=DEFAULT_OUT, timeout=120.0, report: bool = True,
+            registry=None, plugin_paths=None, progress=None, command: str = "", say=_say):
+    """``pmbench scaling``: wall time against n in this process, with the fitted exponent."""
+    from .scaling import scaling_study
+    from .store import open_output
+
+    registry = _registry(registry, plugin_paths, say)
+    case = registry.case(case)
+    fresh, note = open_output(out, command, [case])
+    if note:
+        say(note)
+    frame = scaling_study(registry, case, solver, ns, out_dir=out, timeout=timeout, progress=progress,
+                          repeat=repeat)
+    exp = frame.attrs.get("exponent", float("nan"))
+    say(f"{registry.solver(solver).name} on {case.name}: wall time ~ n^{exp:.3f}")
+    if report:
+        build_report(out, say=say)
+    return frame
+
+
+def list_items(what="all", *, registry=None, plugin_paths=None, say=_say) -> str:
+    """``pmbench list``: the registered solvers and/or cases as text tables."""
+    from .solver import parameter_table
+
+    registry = _registry(registry, plugin_paths, say)
+    parts = []
+    if what in ("solvers", "all"):
+        rows = []
+        for name in sorted(registry.solvers):
+            s = registry.solvers[name]
+            params = ", ".join(f"{k}={p.default!r}" for k, p in parameter_table(s).items())
+            rows.append((name, getattr(s, "family", ""), ",".join(s.equations), params))
+        parts.append(text_table(rows, ("solver", "family", "equations", "parameters")))
+    if what in ("cases", "all"):
+        rows = [(n, c.equations, c.title, " ".join(map(str, c.run.resolutions)))
+                for n, c in sorted(registry.cases.items())]
+        parts.append(text_table(rows, ("case", "equations", "title", "resolutions")))
+    return "\n\n".join(parts)
+
+
+def text_table(rows, headers) -> str:
+    widths = [max(len(str(h)), *(len(str(r[i])) for r in rows)) if rows else len(h) for i, h in enumerate(headers)]
+    out = ["  ".join(str(h).ljust(w) for h, w in zip(headers, widths)), "  ".join("-" * w for w in widths)]
+    out += ["  ".join(str(c).ljust(w) for c, w in zip(r, widths)) for r in rows]
+    return "\n".join(out)
+
+
+def cache(action: str = "show", say=_say) -> str:
+    """``pmbench cache [clear]``: where the compiled kernels are, or delete them."""
+    from . import kernel_cache
+
+    if action == "clear":
+        count = kernel_cache.clear()
+        return f"removed {count} cached kernel files from {kernel_cache.cache_dir()}"
+    where = kernel_cache.cache_dir()
+    return str(where) if where is not None else "numba caching is off (no writable folder)"

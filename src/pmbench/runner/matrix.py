@@ -1,0 +1,59 @@
+"""The run matrix: the tasks not yet in the store, run in the local pool
+(:mod:`.pool`, the default) or through any ``concurrent.futures`` Executor
+(a Dask cluster's, see :mod:`pmbench.cluster`), each finished row added to
+the store as it arrives. Only this process writes the store.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import os
+from typing import Callable
+
+from .plan import Task
+from .pool import LocalPool
+from .worker import failed_row, run_task
+
+
+def pending(tasks: list[Task], store, retry_timeouts: bool = False) -> list[Task]:
+    """The tasks the store has no row for (or, with ``retry_timeouts``, only a time-limit failure)."""
+    return [t for t in tasks if not store.has(t.key(), retry_timeouts=retry_timeouts)]
+
+
+def run_matrix(tasks: list[Task], store, registry=None, jobs: int | None = None, executor: cf.Executor | None = None,
+               progress: Callable[[int, int, Task, dict], None] | None = None, memory_mb: float | None = None,
+               retry_timeouts: bool = False) -> None:
+    """Run the pending tasks; each row goes into ``store`` as it finishes.
+
+    ``registry`` supplies the plugin paths the workers load (default: none
+    beyond the built-ins and ``PMBENCH_PLUGINS``)."""
+    plugin_paths = tuple(getattr(registry, "plugin_paths", ()) or ())
+    todo = pending(tasks, store, retry_timeouts)
+    total, done = len(todo), 0
+
+    def finish(task, out):
+        nonlocal done
+        done += 1
+        store.add(out["row"], out.get("profile"))
+        if progress:
+            progress(done, total, task, out["row"])
+
+    if not todo:
+        return
+    if executor is not None:
+        _run_on_executor(executor, todo, plugin_paths, finish)
+    else:
+        LocalPool(jobs or os.cpu_count() or 1, plugin_paths, memory_mb).run(todo, finish)
+
+
+def _run_on_executor(executor, todo, plugin_paths, finish) -> None:
+    """Submit every task to someone else's executor; a task whose future fails
+    (its worker was lost after the executor's retries) is a failed row."""
+    futures = {executor.submit(run_task, t, plugin_paths): t for t in todo}
+    for fut in cf.as_completed(futures):
+        task = futures[fut]
+        try:
+            out = fut.result()
+        except Exception as exc:
+            out = {"row": failed_row(task, f"the worker failed ({type(exc).__name__}: {str(exc)[:200]})")}
+        finish(task, out)
