@@ -94,7 +94,10 @@ class SedovProfile:
 
     Attributes: ``energy_integral`` ``J_j = int_0^1 (R U^2/2 + P/(gamma-1)) lambda^(j-1) dlambda``,
     ``mass_integral`` ``int_0^1 R lambda^(j-1) dlambda`` (= 1/j: the swept mass),
-    ``centre_pressure`` ``P_c = P(0)``.
+    ``centre_pressure`` ``P_c = P(0)``. Geometries 2 and 3 are here to check
+    the equations against published constants: their integrals are as accurate
+    as the planar ones, their values near the centre less so (round-off grows
+    like ``lambda^-j`` towards it).
     """
 
     def __init__(self, gamma: float, j: int = 1):
@@ -112,7 +115,7 @@ class SedovProfile:
             raise RuntimeError(f"Sedov similarity integration failed: {sol.message}")
         self._dense = sol.sol
         ln_r, v, p, mass, energy = sol.y[:, -1]
-        # centre: R ~ lambda^(j/(gamma-1)), V and P constant (see centre_exponent)
+        # below LAMBDA_MIN: R ~ lambda^(j/(gamma-1)), V and P constant (module docstring)
         self.density_exponent = self.j / (g - 1.0)
         self._last = (ln_r, v, p)
         self.centre_pressure = p
