@@ -23,7 +23,9 @@ def test_readme_starts_with_the_two_commands_and_ci_runs_the_second():
     head = README.split("---", 1)[0]
     assert sh[0] in head and sh[1] in head
     ci = (ROOT / ".ci" / "run").read_text()
-    assert sh[1].strip() in ci
+    # CI proves the first contact: command 1, then exactly command 2, in one checkout
+    assert sh[0].strip() in ci and sh[1].strip() in ci
+    assert ci.index(sh[0].strip()) < ci.index(sh[1].strip())
 
 
 def test_readme_shows_the_example_plugin_verbatim():
