@@ -38,6 +38,7 @@ class CharacteristicsSolver(pmbench.Solver):
         "cfl": pmbench.Param(
             DEFAULT_CFL,
             "step = cfl x the shortest time a particle needs to reach its neighbour (RK4 accuracy; scalar laws move exactly)",
+            check=lambda v: None if 1e-6 <= v <= 1e3 else "a number from 1e-6 to 1e3",
         ),
         "placement": pmbench.Param("uniform", "initial particles: uniform spacing, or equal arc length of the initial field", choices=PLACEMENTS),
         "reconstruct": pmbench.Param("linear", "field between particles: linear, or monotone cubic Hermite", choices=KINDS),
@@ -49,13 +50,8 @@ class CharacteristicsSolver(pmbench.Solver):
         wall has no meaning for particles that only follow characteristics."""
         return case.equations in self.equations and "reflective" not in (case.domain.left, case.domain.right)
 
-    def solve(self, case, n: int, cfl: float = DEFAULT_CFL, placement: str = "uniform", reconstruct: str = "linear",
-              fan: str = "resolved", **unused) -> pmbench.Result:
-        if unused:
-            raise pmbench.ParameterError(f"unknown parameters of {self.name}: {', '.join(sorted(unused))}")
-        if not cfl > 0:
-            raise pmbench.ParameterError(f"cfl must be positive, got {cfl!r}")
+    def solve(self, case, n: int, **params) -> pmbench.Result:
         if n < 2:
-            raise pmbench.ParameterError(f"n must be at least 2, got {n}")
+            return pmbench.Result(t=0.0, x=[], fields={}, status="failed", reason=f"n must be at least 2, got {n}")
         run = solve_continuity if case.equations == "continuity" else solve_scalar
-        return run(case, int(n), float(cfl), placement, reconstruct, fan)
+        return run(case, int(n), float(params["cfl"]), params["placement"], params["reconstruct"], params["fan"])

@@ -23,7 +23,7 @@ from . import kernel_cache
 
 kernel_cache.configure()  # before any numba kernel is compiled or loaded
 
-__version__ = "0.2.0"
+from ._version import __version__  # noqa: E402
 
 from .case import Case, CaseError  # noqa: E402
 from .hookspecs import hookimpl  # noqa: E402

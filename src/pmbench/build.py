@@ -12,7 +12,7 @@ import platform
 import subprocess
 from pathlib import Path
 
-from . import __version__
+from ._version import __version__
 
 META_FILE = "meta.json"
 
@@ -79,7 +79,7 @@ def case_info(case) -> dict:
 
 
 def save(out_dir, meta: dict) -> None:
-    from .store import atomic_write_text
+    from .atomic import atomic_write_text
 
     atomic_write_text(Path(out_dir) / META_FILE, json.dumps(meta, indent=1, sort_keys=True))
 

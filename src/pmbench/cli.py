@@ -17,7 +17,8 @@ import signal
 import sys
 import time
 
-from . import __version__, commands
+from . import commands
+from ._version import __version__
 
 
 def _parse_params(items) -> dict:

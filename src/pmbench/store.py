@@ -21,7 +21,6 @@ import fcntl
 import json
 import math
 import os
-import tempfile
 import time
 from pathlib import Path
 
@@ -29,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from . import build
+from .atomic import atomic_write_bytes, atomic_write_csv, atomic_write_text  # noqa: F401  (re-exported)
 
 FIRST_COLUMNS = [
     "case", "solver", "variant", "n", "status", "verdict", "reason", "t", "wall_s", "wall_s_min", "wall_s_spread",
@@ -41,32 +41,6 @@ COMPACT_EVERY = 2.0
 RESULT_FILES = ("results.csv", "stability.csv", "scaling.csv", "convergence.csv", "verdicts.csv")
 TEXT_COLUMNS = ("case", "solver", "variant", "status", "verdict", "reason", "params", "events", "family",
                 "equations", "param", "host", "verdict_detail", "expected_failure")
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write a file so that readers see the old or the new content, never a
-    part: a temporary file in the same folder, fsync, then rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def atomic_write_csv(path: Path, frame: pd.DataFrame) -> None:
-    atomic_write_text(path, frame.to_csv(index=False))
 
 
 @contextlib.contextmanager
