@@ -103,9 +103,20 @@ def cmd_run(args) -> int:
         args.cases, all_cases=args.all, solvers=args.solver, ns=args.n, params=_parse_params(args.param),
         full=args.full, out=args.out, fresh=args.fresh, jobs=args.jobs, timeout=args.timeout, memory_mb=args.memory,
         stability=False if args.no_stability else None, report=not args.no_report, gate=not args.no_gate,
-        retry_timeouts=args.retry_timeouts, plugin_paths=args.plugins, progress=Progress(args.quiet),
-        command=_command(args))
+        retry_timeouts=args.retry_timeouts, compare_to=args.compare, gate_time=args.gate_time,
+        plugin_paths=args.plugins, progress=Progress(args.quiet), command=_command(args))
     return summary.exit_code
+
+
+def cmd_baseline(args) -> int:
+    commands.save_baseline(args.dir, args.source, force=args.force)
+    return 0
+
+
+def cmd_compare(args) -> int:
+    _, text, code = commands.compare(args.base, args.new, rel=args.rel, gate_time=args.gate_time)
+    print(text)
+    return code
 
 
 def cmd_report(args) -> int:
@@ -169,8 +180,24 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--retry-timeouts", action="store_true", help="run again the rows that failed on their time limit")
     sp.add_argument("--no-stability", action="store_true", help="skip the default stability maps of --all")
     sp.add_argument("--no-gate", action="store_true", help="exit 0 even when a verdict is an unexpected failure")
+    sp.add_argument("--compare", metavar="BASE", help="then compare with a baseline (exit 1 on a regression)")
+    sp.add_argument("--gate-time", type=float, metavar="RATIO", help="with --compare: a run slower than RATIO x is a regression")
     common(sp)
     sp.set_defaults(func=cmd_run)
+
+    sp = sub.add_parser("baseline", help="save results as a baseline (the explicit bless)")
+    sp.add_argument("action", choices=("save",))
+    sp.add_argument("dir", help="the baseline folder to write")
+    sp.add_argument("--from", dest="source", default=commands.DEFAULT_OUT, help=f"the results folder (default {commands.DEFAULT_OUT})")
+    sp.add_argument("--force", action="store_true", help="save even rows that fail their expectations")
+    sp.set_defaults(func=cmd_baseline)
+
+    sp = sub.add_parser("compare", help="what changed from a baseline to new results (exit 1 on a regression)")
+    sp.add_argument("base", help="a baseline or results folder")
+    sp.add_argument("new", nargs="?", default=commands.DEFAULT_OUT, help=f"a results folder (default {commands.DEFAULT_OUT})")
+    sp.add_argument("--rel", type=float, default=0.01, help="relative change of an error that counts (default 0.01)")
+    sp.add_argument("--gate-time", type=float, metavar="RATIO", help="a run slower than RATIO x its baseline is a regression")
+    sp.set_defaults(func=cmd_compare)
 
     sp = sub.add_parser("report", help="rebuild the report from the CSV files and stored profiles")
     sp.add_argument("dir", nargs="?", default=commands.DEFAULT_OUT)

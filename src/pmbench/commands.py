@@ -16,6 +16,9 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import verdicts
+from .text import text_table
+
 DEFAULT_OUT = "reports/latest"
 
 
@@ -61,6 +64,7 @@ def select_cases(registry, names=(), all_cases: bool = False):
 def run(cases=(), *, all_cases: bool = False, solvers=None, ns=None, params=None, full: bool = False,
         out=DEFAULT_OUT, fresh: bool = False, jobs=None, timeout: float = 120.0, memory_mb=None,
         stability: bool | None = None, report: bool = True, gate: bool = True, retry_timeouts: bool = False,
+        compare_to=None, gate_time: float | None = None,
         registry=None, plugin_paths=None, executor=None, progress=None, command: str = "", say=_say) -> RunSummary:
     """``pmbench run``: the matrix, the default stability maps (with ``all_cases``
     unless ``stability`` says otherwise), the verdicts and the report."""
@@ -89,25 +93,65 @@ def run(cases=(), *, all_cases: bool = False, solvers=None, ns=None, params=None
 
         default_maps(registry, out, jobs=jobs, progress=progress, timeout=timeout, fresh=fresh, solvers=solvers,
                      executor=executor, memory_mb=memory_mb)
-    summary = RunSummary(out=Path(out), frame=store.frame(), elapsed=time.monotonic() - t0)
-    _write_derived(Path(out), summary.frame)
-    frame = summary.frame
-    failed = int((frame["status"] == "failed").sum()) if len(frame) else 0
-    summary.counts = {"runs": len(frame), "failed": failed}
-    say(f"{len(frame)} runs ({failed} failed) in {summary.elapsed:.1f} s; results in {store.path}")
+    summary = RunSummary(out=Path(out), elapsed=time.monotonic() - t0)
+    summary.frame, groups = judge_directory(Path(out), registry, chosen)
+    summary.counts = verdicts.counts(groups)
+    say(f"{len(summary.frame)} runs in {summary.elapsed:.1f} s; results in {store.path}")
+    say(verdicts.summary_line(groups))
+    for _, g in groups[groups["verdict"].isin(verdicts.GATING)].iterrows():
+        label = f"{g['case']} {g['solver']}" + (f" [{g['variant']}]" if g["variant"] else "")
+        say(f"  {g['verdict']}: {label}: {g['verdict_detail'][:300]}")
+    if gate and verdicts.gate_fails(groups):
+        summary.exit_code = 1
+    if compare_to is not None:
+        _, text, code = compare(compare_to, out, gate_time=gate_time, say=say)
+        print(text)
+        summary.exit_code = max(summary.exit_code, code)
     if report:
         summary.report = build_report(out, say=say)
     return summary
 
 
-def _write_derived(out: Path, frame) -> None:
-    """convergence.csv from the rows (fitted and last pairwise orders)."""
-    from .convergence import convergence_table
-    from .store import atomic_write_csv, locked, read_results
+def own_parameters(registry, cases) -> dict:
+    """(case, solver, variant) -> the params text of the case's own settings for every supporting solver."""
+    from .params import params_key
+    from .runner import case_parameters
+    from .solver import changed_parameters, supports
 
+    out = {}
+    for case in cases:
+        for solver in registry.solvers.values():
+            if not supports(solver, case):
+                continue
+            for label, _ in case.settings(solver.name):
+                try:
+                    p = case_parameters(case, solver, label)
+                except Exception:
+                    continue
+                out[(case.name, solver.name, label)] = params_key(changed_parameters(solver, p))
+    return out
+
+
+def judge_directory(out: Path, registry, cases=()):
+    """Verdicts for the rows in ``out``: ``results.csv`` rewritten with its
+    verdict columns, ``convergence.csv`` (orders) and ``verdicts.csv`` (one row
+    per case, solver, variant). Returns (results, verdict groups)."""
+    from .convergence import convergence_table
+    from .store import atomic_write_csv, locked, order_columns, read_results
+
+    known = {**registry.cases, **{c.name: c for c in cases}}
     with locked(out):
-        rows = read_results(out / "results.csv") if (out / "results.csv").exists() else frame
-        atomic_write_csv(out / "convergence.csv", convergence_table(rows))
+        rows = read_results(out / "results.csv")
+        rows, groups = verdicts.judge(rows, known, own_parameters(registry, known.values()))
+        rows = order_columns(rows)
+        atomic_write_csv(out / "results.csv", rows)
+        (out / "results.csv.log").unlink(missing_ok=True)
+        conv = convergence_table(rows)
+        if len(conv):
+            conv = conv.merge(groups[verdicts.GROUP + ["verdict", "verdict_detail"]], on=verdicts.GROUP, how="left")
+        atomic_write_csv(out / "convergence.csv", conv)
+        atomic_write_csv(out / "verdicts.csv", groups)
+    return rows, groups
 
 
 def build_report(out, say=_say) -> Path:
@@ -185,11 +229,31 @@ def list_items(what="all", *, registry=None, plugin_paths=None, say=_say) -> str
     return "\n\n".join(parts)
 
 
-def text_table(rows, headers) -> str:
-    widths = [max(len(str(h)), *(len(str(r[i])) for r in rows)) if rows else len(h) for i, h in enumerate(headers)]
-    out = ["  ".join(str(h).ljust(w) for h, w in zip(headers, widths)), "  ".join("-" * w for w in widths)]
-    out += ["  ".join(str(c).ljust(w) for c, w in zip(r, widths)) for r in rows]
-    return "\n".join(out)
+def save_baseline(target, source=DEFAULT_OUT, force: bool = False, say=_say) -> Path:
+    """``pmbench baseline save DIR --from RESULTS``: bless the results as a baseline."""
+    from .compare import CompareError, save_baseline as _save
+
+    try:
+        path, rows = _save(target, source, force)
+    except CompareError as exc:
+        raise UsageError(str(exc)) from None
+    say(f"saved {rows} rows of {source} as the baseline {path}")
+    return path
+
+
+def compare(base, new=DEFAULT_OUT, *, rel: float = 0.01, gate_time: float | None = None, say=_say):
+    """``pmbench compare BASE NEW``: the changes, as text, and the exit code
+    (1 on a status, accuracy or order regression, or a time ratio over ``gate_time``)."""
+    from .compare import CompareError, compare as _compare, render
+
+    try:
+        cmp = _compare(base, new, rel=rel)
+    except CompareError as exc:
+        raise UsageError(str(exc)) from None
+    text = render(cmp)
+    slow = cmp.time_regressions(gate_time)
+    code = 1 if len(cmp.regressions) or len(slow) else 0
+    return cmp, text, code
 
 
 def cache(action: str = "show", say=_say) -> str:

@@ -8,7 +8,9 @@ of ``M = max(10^4, 20 n)`` cells of width ``dx`` over the domain,
     L1 = sum_k |f_h - f|(x_k) dx,   L2 = (sum_k |f_h - f|^2 dx)^(1/2),
     Linf = max_k |f_h - f|(x_k),
 
-and ``particle_linf`` the largest error at the particles themselves.
+and ``particle_linf`` the largest error at the particles themselves;
+``norm_l1 = sum_k |f|(x_k) dx``, the exact solution's own L1 norm (the scale
+of "exact to round-off").
 Errors of a grid method (``result.cell_edges`` set): the same sums over its
 own cells, against the primitive fields of the exact cell averages of the
 conserved variables (point values near a shock would overstate a cell
@@ -75,6 +77,7 @@ def field_errors(case, result, sol, exclude: float = 0.0, fine=None) -> dict:
         for f in case.fields:
             e = np.abs(np.asarray(result.fields[f], dtype=float) - ex[f])[keep]
             w = dx[keep]
+            out[f"norm_l1_{f}"] = float(np.sum(np.abs(ex[f]) * dx))
             out[f"l1_{f}"] = float(np.sum(e * w))
             out[f"l2_{f}"] = float(np.sqrt(np.sum(e * e * w)))
             out[f"linf_{f}"] = float(e.max()) if e.size else NAN
@@ -84,6 +87,7 @@ def field_errors(case, result, sol, exclude: float = 0.0, fine=None) -> dict:
     keep = _exclusion_mask(xg, waves, exclude)
     for f in case.fields:
         e = np.abs(fh[f] - ex[f])[keep]
+        out[f"norm_l1_{f}"] = float(np.sum(np.abs(ex[f])) * dx)
         out[f"l1_{f}"] = float(np.sum(e) * dx)
         out[f"l2_{f}"] = float(np.sqrt(np.sum(e * e) * dx))
         out[f"linf_{f}"] = float(e.max()) if e.size else NAN

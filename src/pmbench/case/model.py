@@ -177,7 +177,9 @@ class Case:
     """One validated scene. ``parameters`` holds every parameter of the
     equations (defaults filled in; expressions parsed); ``solver`` maps a
     solver name to its parameter overrides, and ``variants`` (label -> extra
-    overrides) to further runs of the same solver (see :meth:`settings`)."""
+    overrides) to further runs of the same solver (see :meth:`settings`);
+    ``expect`` maps a solver and a variant label ('' for the base run) to its
+    :class:`~pmbench.case.expect.Expectation`."""
 
     name: str
     title: str
@@ -189,6 +191,7 @@ class Case:
     purpose: str = ""
     solver: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     variants: Mapping[str, Mapping[str, Mapping[str, Any]]] = field(default_factory=dict)
+    expect: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # solver -> variant -> Expectation
     source: str = "<dict>"
 
     @property
@@ -214,6 +217,10 @@ class Case:
         for label, extra in self.variants.get(solver, {}).items():
             out.append((label, {**base, **extra}))
         return out
+
+    def expectation(self, solver: str, variant: str = ""):
+        """The Expectation of a (solver, variant), or None when the case declares none."""
+        return self.expect.get(solver, {}).get(variant)
 
     def with_t_end(self, t_end: float) -> "Case":
         from dataclasses import replace

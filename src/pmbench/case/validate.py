@@ -24,6 +24,7 @@ import numpy as np
 
 from ..expressions import ALLOWED_SUMMARY, Expression, ExpressionError
 from ..models import SYSTEMS, EquationSystem
+from .expect import parse_expectations
 from .model import BOUNDARIES, INITIAL_KINDS, Case, CaseError, Domain, Initial, Run
 from .read import read_case_dict
 
@@ -33,7 +34,7 @@ LARGEST = 1e100
 SMALLEST = 1e-100
 MAX_CROSSINGS = 1e4
 MAX_RESOLUTION = 10**8
-TOP_KEYS = {"name", "title", "purpose", "equations", "parameters", "domain", "initial", "run", "solver"}
+TOP_KEYS = {"name", "title", "purpose", "equations", "parameters", "domain", "initial", "run", "solver", "expect"}
 
 
 def load_case_file(path: str | Path) -> Case:
@@ -64,8 +65,15 @@ def case_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Case:
     run = _run(v, v.table(data, "run"))
     _check_duration(v, system, parameters, domain, initial, run)
     solver, variants = _solver_overrides(v, v.table(data, "solver", required=False) or {})
+    expect = parse_expectations(source, data.get("expect", {}), system.fields, system.conserved)
+    for sname, table in expect.items():
+        for label in table:
+            if label and label not in variants.get(sname, {}):
+                raise CaseError(f"{source}: [expect.{sname}.variants.{label}] names no variant of {sname} in this case "
+                                f"(its variants: {', '.join(variants.get(sname, {})) or 'none'})")
     return Case(name=name, title=title, purpose=purpose, equations=equations, parameters=parameters,
-                domain=domain, initial=initial, run=run, solver=solver, variants=variants, source=source)
+                domain=domain, initial=initial, run=run, solver=solver, variants=variants, expect=expect,
+                source=source)
 
 
 def _short(v: Any, limit: int = 60) -> str:
