@@ -23,7 +23,7 @@ def report_dir(tmp_path_factory):
     plugins = os.path.join(os.path.dirname(__file__), "fixtures", "solvers")
     proc = run_cli("run", "sod", "dam-break-dry", "--solver", "exact-plus-bump", "--solver", "sleeper",
                    "--solver", "raiser", "--plugins", plugins, "--param", "seconds=0.01", "--param", "power=1.0",
-                   "--n", "40", "80", "--out", out, "--jobs", "2", "--quiet")
+                   "--n", "40", "80", "--out", out, "--jobs", "2", "--quiet", "--no-gate")  # raiser fails on purpose
     assert proc.returncode == 0, proc.stderr
     proc = run_cli("stability", "sod", "--solver", "sleeper", "--param-name", "seconds", "--cfl", "0.01", "0.02",
                    "--n", "40", "60", "--plugins", plugins, "--out", out, "--jobs", "2", "--quiet")

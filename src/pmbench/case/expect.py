@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from .model import CaseError
+from .numbers import is_number
 
 ROUND_OFF = 1e-12
 FIELD_KEYS = ("order", "order_last", "l1", "linf")
@@ -58,8 +59,6 @@ class Expectation:
 
 
 def _number(source, label, v, positive=True) -> float:
-    from .validate import is_number
-
     if not is_number(v) or (positive and not v > 0):
         raise CaseError(f"{source}: {label} must be a {'positive ' if positive else ''}number, got {v!r}"[:300])
     return float(v)

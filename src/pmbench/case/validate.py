@@ -25,13 +25,12 @@ import numpy as np
 from ..expressions import ALLOWED_SUMMARY, Expression, ExpressionError
 from ..models import SYSTEMS, EquationSystem
 from .expect import parse_expectations
+from .numbers import LARGEST, NUMBER, SMALLEST, is_number  # noqa: F401  (SMALLEST re-exported)
 from .model import BOUNDARIES, INITIAL_KINDS, Case, CaseError, Domain, Initial, Run
 from .read import read_case_dict
 
 NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 MAX_NAME = 100
-LARGEST = 1e100
-SMALLEST = 1e-100
 MAX_CROSSINGS = 1e4
 MAX_RESOLUTION = 10**8
 TOP_KEYS = {"name", "title", "purpose", "equations", "parameters", "domain", "initial", "run", "solver", "expect"}
@@ -90,16 +89,6 @@ def _short(v: Any, limit: int = 60) -> str:
     return text if len(text) <= limit else text[: limit - 4] + " ..."
 
 
-def is_number(v) -> bool:
-    """A finite number double precision handles (see the module docstring)."""
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        return False
-    if not abs(v) < LARGEST:  # also NaN; exact for huge ints
-        return False
-    return v == 0 or abs(v) > SMALLEST
-
-
-NUMBER = f"a number (finite, {SMALLEST:g} < |value| < {LARGEST:g}, or 0)"
 
 
 class _Validator:
