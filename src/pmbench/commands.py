@@ -49,6 +49,7 @@ class RunSummary:
     elapsed: float = 0.0
     report: Path | None = None
     counts: dict = field(default_factory=dict)
+    groups: object = None
     exit_code: int = 0
     notes: list = field(default_factory=list)
 
@@ -95,6 +96,7 @@ def run(cases=(), *, all_cases: bool = False, solvers=None, ns=None, params=None
                      executor=executor, memory_mb=memory_mb)
     summary = RunSummary(out=Path(out), elapsed=time.monotonic() - t0)
     summary.frame, groups = judge_directory(Path(out), registry, chosen)
+    summary.groups = groups
     summary.counts = verdicts.counts(groups)
     say(f"{len(summary.frame)} runs in {summary.elapsed:.1f} s; results in {store.path}")
     say(verdicts.summary_line(groups))
