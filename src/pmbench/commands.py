@@ -79,6 +79,7 @@ def run(cases=(), *, all_cases: bool = False, solvers=None, ns=None, params=None
     tasks = plan(registry, chosen, solvers, ns, params or {}, full=full, timeout=timeout)
     if not tasks:
         raise UsageError("no selected solver supports the selected cases")
+    _references(chosen, registry, say)
     fresh, note = open_output(out, command, chosen, fresh)
     if note:
         say(note)
@@ -114,6 +115,19 @@ def run(cases=(), *, all_cases: bool = False, solvers=None, ns=None, params=None
     return summary
 
 
+def _references(cases, registry, say) -> None:
+    """Compute (once, then from the cache) the reference solutions the cases name."""
+    from .exact_solutions.base import ExactNotAvailable
+    from .references import ensure
+
+    for case in cases:
+        if case.reference is not None:
+            try:
+                ensure(case, registry, say=say)
+            except ExactNotAvailable as exc:
+                say(f"{case.name}: {exc}; its runs get no errors")
+
+
 def own_parameters(registry, cases) -> dict:
     """(case, solver, variant) -> the params text of the case's own settings for every supporting solver."""
     from .params import params_key
@@ -138,7 +152,7 @@ def judge_directory(out: Path, registry, cases=()):
     """Verdicts for the rows in ``out``: ``results.csv`` rewritten with its
     verdict columns, ``convergence.csv`` (orders) and ``verdicts.csv`` (one row
     per case, solver, variant). Returns (results, verdict groups)."""
-    from .convergence import convergence_table
+    from .orders import convergence_table
     from .store import atomic_write_csv, locked, order_columns, read_results
 
     known = {**registry.cases, **{c.name: c for c in cases}}
@@ -148,7 +162,10 @@ def judge_directory(out: Path, registry, cases=()):
         rows = order_columns(rows)
         atomic_write_csv(out / "results.csv", rows)
         (out / "results.csv.log").unlink(missing_ok=True)
-        conv = convergence_table(rows)
+        from .exact_solutions import has_exact_solution
+
+        domains = {name: c.domain.x for name, c in known.items() if name in set(rows["case"]) and not has_exact_solution(c)}
+        conv = convergence_table(rows, out, domains)
         if len(conv):
             conv = conv.merge(groups[verdicts.GROUP + ["verdict", "verdict_detail"]], on=verdicts.GROUP, how="left")
         atomic_write_csv(out / "convergence.csv", conv)

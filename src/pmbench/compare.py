@@ -30,7 +30,7 @@ from pathlib import Path
 import pandas as pd
 
 from . import build
-from .convergence import convergence_table
+from .orders import convergence_table
 from .store import KEY, read_results
 from .text import text_table
 

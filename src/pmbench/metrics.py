@@ -1,5 +1,5 @@
-"""Error norms, conservation drift, convergence order, and the case-aware
-diagnostics (pressure blip, wall density, overshoot, total variation, front).
+"""Error norms, conservation drift and convergence order (the case-aware
+diagnostics are in :mod:`pmbench.diagnostics`).
 
 Errors of a particle method: with ``f_h = result.reconstruct`` and the exact
 solution ``f`` at the final time, on the midpoints ``x_k`` of a uniform grid
@@ -34,6 +34,7 @@ import numpy as np
 import pandas as pd
 
 from .exact_solutions import ExactNotAvailable, exact_solution
+from .diagnostics import diagnostics
 from .quadrature import integrate
 
 NAN = float("nan")
@@ -225,118 +226,13 @@ def conservation_drift(case, result, sol=None) -> dict:
     return out
 
 
-def _contact_blip(case, result, sol) -> dict:
-    """``blip_p = max |p_h - p*| / p*`` over the inner 60% of the plateau
-    between the waves next to each contact (the pressure of the exact
-    solution is constant there); contacts without a density jump are skipped."""
-    waves = sol.waves(result.t)
-    worst = NAN
-    xs = [w.x for w in waves]
-    for i, w in enumerate(waves):
-        if w.kind != "contact":
-            continue
-        lo = xs[i - 1] if i > 0 else case.domain.x[0]
-        hi = xs[i + 1] if i + 1 < len(xs) else case.domain.x[1]
-        if not hi > lo:
-            continue
-        margin = 0.2 * (hi - lo)
-        xr = np.linspace(lo + margin, hi - margin, 2001)
-        side = sol.sample(np.array([lo + margin, hi - margin]), result.t)
-        pstar = float(sol.sample(np.array([w.x]), result.t)["p"][0])
-        rho_l, rho_r = float(side["rho"][0]), float(side["rho"][1])
-        if not pstar > 0 or abs(rho_l - rho_r) <= 1e-9 * max(rho_l, rho_r):
-            continue  # no plateau pressure, or a contact of zero strength (no blip to measure)
-        ph = _values_in(result, xr)["p"]
-        blip = float(np.max(np.abs(ph - pstar)) / pstar)
-        worst = blip if not worst >= blip else worst
-    return {} if math.isnan(worst) else {"blip_p": worst}
-
-
-def _values_in(result, xr):
-    """The solver's values over [min xr, max xr]: its own particles/cells there
-    (so a blip is not smoothed away by interpolation) plus the reconstruction."""
-    rec = result.reconstruct(xr)
-    x = np.asarray(result.x, dtype=float)
-    sel = (x >= xr[0]) & (x <= xr[-1])
-    return {k: np.concatenate([rec[k], np.asarray(result.fields[k], dtype=float)[sel]]) for k in rec}
-
-
-def _wall_density(case, result, sol) -> dict:
-    """Density at a reflective wall (the Noh wall-heating dip) against the exact value."""
-    out = {}
-    a, b = case.domain.x
-    for end, xw in (("left", a), ("right", b)):
-        if getattr(case.domain, end) != "reflective":
-            continue
-        x = np.asarray(result.x, dtype=float)
-        if len(x) == 0:
-            continue
-        j = int(np.argmin(np.abs(x - xw)))
-        out["wall_rho"] = float(np.asarray(result.fields["rho"])[j])
-        out["wall_rho_exact"] = float(sol.sample(np.array([x[j]]), result.t)["rho"][0])
-    return out
-
-
-def _overshoot_and_tv(case, result, sol, fine) -> dict:
-    """``overshoot_<f>``: how far the solver's values leave the exact range,
-    relative to that range; ``tv_excess_<f>``: (TV of the solver's values -
-    TV of the exact solution) / TV exact."""
-    out = {}
-    ex = fine[2]
-    x = np.asarray(result.x, dtype=float)
-    order = np.argsort(case.domain.wrap(x) if len(x) else x, kind="stable")
-    for f in case.fields:
-        e = ex[f]
-        rng = float(e.max() - e.min())
-        v = np.asarray(result.fields[f], dtype=float)[order]
-        if rng > 0 and v.size:
-            out[f"overshoot_{f}"] = max(0.0, float(v.max() - e.max()), float(e.min() - v.min())) / rng
-        tv_exact = float(np.sum(np.abs(np.diff(e))))
-        if tv_exact > 0 and v.size > 1:
-            out[f"tv_excess_{f}"] = (float(np.sum(np.abs(np.diff(v)))) - tv_exact) / tv_exact
-    return out
-
-
-def _dry_front(case, result, sol) -> dict:
-    """Shallow water: the wet/dry front of the solver (the last particle or
-    cell with h > 1e-6 max h on the dry side) against the exact front,
-    relative to the distance the exact front travelled. The threshold is low
-    because the depth vanishes quadratically at a Ritter front: the exact
-    solution itself would trail by sqrt(9 g t^2 eps max h), 0.15% of 2 c t at
-    eps = 1e-6 (4.7% at eps = 1e-3)."""
-    fronts = [w for w in sol.waves(result.t) if w.kind == "dry_front"]
-    if not fronts or case.equations != "shallow_water":
-        return {}
-    w = fronts[0]
-    x = np.asarray(result.x, dtype=float)
-    h = np.asarray(result.fields["h"], dtype=float)
-    if len(x) == 0:
-        return {}
-    order = np.argsort(x)
-    x, h = x[order], h[order]
-    wet = h > 1e-6 * h.max()
-    if not wet.any():
-        return {}
-    travelled = abs(w.speed) * result.t if np.isfinite(w.speed) else NAN
-    moving_right = not (np.isfinite(w.speed) and w.speed < 0)
-    xf = float(x[wet][-1] if moving_right else x[wet][0])
-    return {"front_x": xf, "front_x_exact": w.x, "front_rel_error": abs(xf - w.x) / travelled if travelled > 0 else NAN}
-
-
-def diagnostics(case, result, sol, fine=None) -> dict:
-    out = _overshoot_and_tv(case, result, sol, fine if fine is not None else fine_exact(case, result, sol))
-    out.update(_dry_front(case, result, sol))
-    if case.equations == "euler":
-        out.update(_contact_blip(case, result, sol))
-        out.update(_wall_density(case, result, sol))
-    return out
-
-
 def errors(case, result, exclude: float = 0.0) -> dict:
     """Every metric of a result: field errors, conservation drift, diagnostics.
 
     A failed result, or a case without an exact solution, gives NaN errors
-    (the drift is still measured where it can be)."""
+    (the drift is still measured where it can be). ``error_basis`` says what
+    the errors are measured against: ``exact``, or ``vs reference (solver, n
+    = ...)`` with the reference's own accuracy in ``ref_l1_<field>``."""
     out = {}
     try:
         sol = exact_solution(case)
@@ -347,6 +243,9 @@ def errors(case, result, exclude: float = 0.0) -> dict:
             fine = fine_exact(case, result, sol)
             out.update(field_errors(case, result, sol, exclude, fine))
             out.update(diagnostics(case, result, sol, fine))
+            out["error_basis"] = getattr(sol, "label", "exact")
+            for f, v in getattr(sol, "self_l1", {}).items():  # a reference's own accuracy
+                out[f"ref_l1_{f}"] = v
         except ExactNotAvailable as exc:
             out["exact_note"] = str(exc)
     for f in case.fields:

@@ -40,7 +40,7 @@ LOCK_FILE = ".pmbench.lock"
 COMPACT_EVERY = 2.0
 RESULT_FILES = ("results.csv", "stability.csv", "scaling.csv", "convergence.csv", "verdicts.csv")
 TEXT_COLUMNS = ("case", "solver", "variant", "status", "verdict", "reason", "params", "events", "family",
-                "equations", "param", "host", "verdict_detail", "expected_failure")
+                "equations", "param", "host", "verdict_detail", "error_basis", "exact_note", "metrics_error")
 
 
 @contextlib.contextmanager

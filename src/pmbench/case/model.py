@@ -179,7 +179,9 @@ class Case:
     solver name to its parameter overrides, and ``variants`` (label -> extra
     overrides) to further runs of the same solver (see :meth:`settings`);
     ``expect`` maps a solver and a variant label ('' for the base run) to its
-    :class:`~pmbench.case.expect.Expectation`."""
+    :class:`~pmbench.case.expect.Expectation`. ``exact`` names an analytic
+    solution (:data:`pmbench.exact_solutions.named.NAMED`) and ``reference`` a
+    stored high-resolution run to compare with where no exact solution exists."""
 
     name: str
     title: str
@@ -192,6 +194,8 @@ class Case:
     solver: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     variants: Mapping[str, Mapping[str, Mapping[str, Any]]] = field(default_factory=dict)
     expect: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # solver -> variant -> Expectation
+    exact: Mapping[str, Any] | None = None  # a named exact solution: {"kind": ..., parameters}
+    reference: Mapping[str, Any] | None = None  # {"solver": ..., "n": ..., "params": {...}}: compare with its run
     source: str = "<dict>"
 
     @property

@@ -33,7 +33,8 @@ NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 MAX_NAME = 100
 MAX_CROSSINGS = 1e4
 MAX_RESOLUTION = 10**8
-TOP_KEYS = {"name", "title", "purpose", "equations", "parameters", "domain", "initial", "run", "solver", "expect"}
+TOP_KEYS = {"name", "title", "purpose", "equations", "parameters", "domain", "initial", "run", "solver", "expect", "exact",
+            "reference"}
 
 
 def load_case_file(path: str | Path) -> Case:
@@ -70,9 +71,13 @@ def case_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Case:
             if label and label not in variants.get(sname, {}):
                 raise CaseError(f"{source}: [expect.{sname}.variants.{label}] names no variant of {sname} in this case "
                                 f"(its variants: {', '.join(variants.get(sname, {})) or 'none'})")
+    exact = _named_exact(v, equations, data["exact"]) if "exact" in data else None
+    reference = _reference(v, data["reference"]) if "reference" in data else None
+    if exact is not None and reference is not None:
+        v.fail("reference", "absent when [exact] names an exact solution", data["reference"])
     return Case(name=name, title=title, purpose=purpose, equations=equations, parameters=parameters,
                 domain=domain, initial=initial, run=run, solver=solver, variants=variants, expect=expect,
-                source=source)
+                exact=exact, reference=reference, source=source)
 
 
 def _short(v: Any, limit: int = 60) -> str:
@@ -374,3 +379,43 @@ def _check_duration(v: _Validator, system, params, domain: Domain, initial: Init
     if crossings > MAX_CROSSINGS:
         v.fail("[run].t_end", f"at most {MAX_CROSSINGS:g} domain crossings of the fastest initial wave "
                f"(t_end * max speed / length = {crossings:.3g})", run.t_end)
+
+
+def _named_exact(v: _Validator, equations: str, t) -> dict:
+    from ..exact_solutions.named import NAMED
+    from ..params import ParameterError, resolve
+
+    if not isinstance(t, Mapping):
+        v.fail("[exact]", "a table with kind = " + " | ".join(NAMED), t)
+    kind = t.get("kind")
+    if kind not in NAMED:
+        v.fail("[exact].kind", "one of " + ", ".join(NAMED), kind)
+    spec = NAMED[kind]
+    if spec.equations != equations:
+        v.fail("[exact].kind", f"an exact solution of {equations} ({kind} is one of {spec.equations})", kind)
+    values = {k: x for k, x in t.items() if k != "kind"}
+    for key, x in values.items():
+        if not isinstance(x, (bool, str)) and not is_number(x):
+            v.fail(f"[exact].{key}", NUMBER, x)
+    missing = [k for k, p in spec.parameters.items() if p.default is None and k not in values]
+    if missing:
+        v.fail(f"[exact].{missing[0]}", spec.parameters[missing[0]].description, missing=True)
+    try:
+        params = resolve(spec.parameters, [(f"{v.source}: [exact].", values)], f"the exact solution {kind}")
+    except ParameterError as exc:
+        raise CaseError(str(exc)) from None
+    return {"kind": kind, **params}
+
+
+def _reference(v: _Validator, t) -> dict:
+    if not isinstance(t, Mapping):
+        v.fail("reference", "a table { solver = NAME, n = CELLS }", t)
+    _no_unknown(v, t, {"solver", "n", "params"}, "reference")
+    solver = v.name(t, "solver", "reference.solver")
+    n = t.get("n")
+    if not (isinstance(n, int) and not isinstance(n, bool) and 8 <= n <= 10**6):
+        v.fail("reference.n", "an integer from 8 to 1e6 (the reference resolution)", n)
+    params = t.get("params", {})
+    if not isinstance(params, Mapping):
+        v.fail("reference.params", "a table of the reference solver's parameters", params)
+    return {"solver": solver, "n": int(n), "params": dict(params)}

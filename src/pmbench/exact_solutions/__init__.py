@@ -11,7 +11,10 @@
 * shallow water and Euler with piecewise-constant data: the superposition of
   exact Riemann solutions (:mod:`.shallow_water`, :mod:`.euler`) while their
   waves do not meet; a reflective wall is the mirror-image Riemann problem;
-* Euler with smooth density, constant velocity and pressure: advection.
+* Euler with constant velocity and pressure (smooth data, or any data on a
+  periodic domain, where contacts travel round it): advection;
+* a case's ``[exact]`` table names an analytic solution (:mod:`.named`: the
+  planar Sedov blast), its ``reference`` a stored run (:mod:`.reference`).
 
 Anything else raises :class:`ExactNotAvailable` with the reason.
 
@@ -140,7 +143,23 @@ class Advection(ExactSolution):
         return {"rho": rho, "u": np.full(x.shape, self.u), "p": np.full(x.shape, self.p)}
 
     def waves(self, t):
-        return []
+        """The data's jumps (contacts) and kinks, carried at u (wrapped on a periodic domain)."""
+        a, b = self.domain.x
+        jumps = set(float(x) for x in self.initial.discontinuities(self.domain))
+        if self.domain.periodic:
+            ends = self.initial.evaluate(np.array([a, np.nextafter(b, a)]), self.domain)["rho"]
+            if abs(ends[0] - ends[1]) > 1e-9 * max(abs(ends[0]), abs(ends[1])):
+                jumps.add(float(a))
+        points = sorted(jumps | set(float(x) for x in self.initial.breakpoints(self.domain)))
+        out = []
+        for x0 in points:
+            x = x0 + self.u * t
+            if self.domain.periodic:
+                x = a + (x - a) % (b - a)
+            elif not a <= x <= b:
+                continue
+            out.append(Wave("contact" if x0 in jumps else "kink", x, self.u))
+        return sorted(out, key=lambda w: w.x)
 
 
 class Wrapped(ExactSolution):
@@ -227,20 +246,42 @@ def _continuity_solution(case):
 
 
 def _build(case) -> ExactSolution:
+    if case.exact is not None:
+        from .named import NAMED
+
+        spec = NAMED[case.exact["kind"]]
+        return spec.build(case, {k: v for k, v in case.exact.items() if k != "kind"})
+    if case.reference is not None:
+        from .reference import reference_solution
+
+        return reference_solution(case)
     eq = case.equations
     if eq == "continuity":
         return _continuity_solution(case)
     if eq == "scalar":
         return _scalar_solution(case)
+    if eq == "euler":
+        carried = _constant_velocity_and_pressure(case)
+        if carried is not None and (case.domain.periodic or case.initial.kind == "expression"):
+            return Advection(case.system, case.parameters, case.domain, case.initial, *carried)
     if case.initial.kind == "expression":
-        if eq == "euler":
-            ex = case.initial.expressions
-            if ex["u"].is_constant and ex["p"].is_constant:
-                u = float(ex["u"](np.zeros(1))[0])
-                p = float(ex["p"](np.zeros(1))[0])
-                return Advection(case.system, case.parameters, case.domain, case.initial, u, p)
         raise ExactNotAvailable(f"no exact solution for {eq} with this smooth initial data")
     return _piecewise_constant_solution(case)
+
+
+def _constant_velocity_and_pressure(case):
+    """(u, p) when both are one constant over the initial data (density alone varies), else None."""
+    init = case.initial
+    if init.kind == "expression":
+        ex = init.expressions
+        if ex["u"].is_constant and ex["p"].is_constant:
+            return float(ex["u"](np.zeros(1))[0]), float(ex["p"](np.zeros(1))[0])
+        return None
+    if init.kind == "riemann":
+        us, ps = {init.left["u"], init.right["u"]}, {init.left["p"], init.right["p"]}
+    else:
+        us, ps = set(init.values["u"]), set(init.values["p"])
+    return (us.pop(), ps.pop()) if len(us) == 1 and len(ps) == 1 else None
 
 
 _CACHE: "OrderedDict[bytes, ExactSolution]" = OrderedDict()
@@ -252,7 +293,9 @@ def _key(case) -> bytes:
     import hashlib
     import pickle
 
-    content = (case.equations, sorted(case.parameters.items(), key=lambda kv: kv[0]), case.domain, case.initial)
+    content = (case.equations, sorted(case.parameters.items(), key=lambda kv: kv[0]), case.domain, case.initial,
+               sorted((case.exact or {}).items()), sorted((case.reference or {}).items(), key=lambda kv: kv[0]),
+               case.run.t_end if case.reference else None)
     return hashlib.sha1(pickle.dumps(content)).digest()
 
 
@@ -273,3 +316,14 @@ def exact_solution(case) -> ExactSolution:
 def sample(case, x, t=None) -> dict:
     """The exact primitive fields of a Case at points x and time t (default: its ``t_end``)."""
     return exact_solution(case).sample(np.asarray(x, dtype=float), case.run.t_end if t is None else float(t))
+
+
+def has_exact_solution(case) -> bool:
+    """Whether the case has an analytic solution at its t_end (a reference is not one)."""
+    if case.reference is not None:
+        return False
+    try:
+        exact_solution(case).waves(case.run.t_end)
+        return True
+    except ExactNotAvailable:
+        return False

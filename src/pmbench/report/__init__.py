@@ -109,7 +109,7 @@ def build_report(out_dir, jobs: int | None = None) -> Path:
     stored profiles and ``meta.json`` (no solver runs); figures are drawn in
     ``jobs`` processes (default: cores)."""
     out = Path(out_dir)
-    from ..convergence import convergence_table
+    from ..orders import convergence_table
 
     results = read_results(out / "results.csv")
     conv = read_csv(out / "convergence.csv") if (out / "convergence.csv").exists() else convergence_table(results)

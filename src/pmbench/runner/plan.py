@@ -72,11 +72,16 @@ def make_task(case, solver, n: int, params: dict, variant: str = "", timeout=DEF
 
 def plan(registry, cases, solver_names=None, ns=None, extra_params=None, full: bool = False,
          timeout=DEFAULT_TIMEOUT, variants: bool = True) -> list[Task]:
-    """The tasks for every (case, supporting solver, variant, n), largest n first."""
+    """The tasks for every (case, supporting solver, variant, n), largest n first;
+    a profile is stored at the finest n, and at every n of a case without an
+    analytic solution (for its self-convergence order)."""
+    from ..exact_solutions import has_exact_solution
+
     chosen = [registry.solver(s) for s in (solver_names or sorted(registry.solvers))]
     check_user_parameters(chosen, extra_params or {})
     tasks = []
     for case in cases:
+        every_n = not has_exact_solution(case)  # profiles at every n, for the self-convergence order
         for solver in chosen:
             from ..solver import supports
 
@@ -92,5 +97,5 @@ def plan(registry, cases, solver_names=None, ns=None, extra_params=None, full: b
                 params = case_parameters(case, solver, label, extra)
                 for n in sorted(resolutions, reverse=True):
                     # the report draws profiles at the finest n only
-                    tasks.append(make_task(case, solver, n, params, label, timeout, profile=(n == finest)))
+                    tasks.append(make_task(case, solver, n, params, label, timeout, profile=every_n or n == finest))
     return tasks

@@ -68,6 +68,9 @@ def result_row(case, solver, res: Result, variant: str = "", key_params: str | N
             row.update(status="failed", reason=f"no exact solution for this state: {type(exc).__name__}: {exc}")
     except Exception as exc:  # metrics must not lose the row
         row["metrics_error"] = f"{type(exc).__name__}: {exc}"
+    first = case.fields[0]
+    if f"ref_l1_{first}" in row:
+        row["at_reference_accuracy"] = bool(row.get(f"l1_{first}", float("nan")) <= row[f"ref_l1_{first}"])
     return row
 
 
