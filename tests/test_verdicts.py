@@ -230,7 +230,7 @@ def test_pmbench_check_passes_a_correct_solver_and_names_what_a_broken_one_misse
     result.assert_outcomes(passed=1, failed=1)
     out = result.stdout.str()
     assert "pmbench_check('nan-maker'): 2 miss(es)" in out
-    assert "sod: unexpected failure: failed: non-finite values in rho" in out
+    assert "sod: unexpected failure: failed at n = 800: non-finite values in rho" in out
     assert "toro-1: unexpected failure" in out
 
 

@@ -69,7 +69,8 @@ def _with_bounds(case, solver: str, bounds: dict, params: dict | None = None):
         if bounds.get("exact") is not None:
             kw["exact"] = bool(bounds["exact"])
         if bounds.get("fails") is not None:
-            kw["fails"] = str(bounds["fails"])
+            f = bounds["fails"]
+            kw["fails"] = (f,) if isinstance(f, str) else tuple(f)
         table[label] = replace(base, **kw)
     return replace(case, expect={**case.expect, solver: table})
 

@@ -89,15 +89,16 @@ def judge_row(case, row) -> tuple[str, str]:
     failed = row["status"] != "ok"
     reason = str(row.get("reason", ""))
     if exp is None or exp.empty:
-        return (UNEXPECTED, f"failed: {reason}") if failed else (NONE, "")
+        return (UNEXPECTED, f"failed at n = {int(row['n'])}: {reason}") if failed else (NONE, "")
     if exp.fails is not None:
+        wanted = " or ".join(repr(f) for f in exp.fails)
         if not failed:
-            return UNEXPECTED_PASS, f"expected a failure ({exp.fails!r}) but the run finished ok"
-        if exp.fails.lower() in reason.lower():
+            return UNEXPECTED_PASS, f"expected a failure ({wanted}) but the run finished ok at n = {int(row['n'])}"
+        if any(f.lower() in reason.lower() for f in exp.fails):
             return EXPECTED, ""
-        return UNEXPECTED, f"failed for another reason than {exp.fails!r}: {reason}"
+        return UNEXPECTED, f"failed for another reason than {wanted} at n = {int(row['n'])}: {reason}"
     if failed:
-        return UNEXPECTED, f"failed: {reason}"
+        return UNEXPECTED, f"failed at n = {int(row['n'])}: {reason}"
     problems = row_problems(case, exp, row)
     return (FAILS, "; ".join(problems)) if problems else (PASS, "")
 
@@ -149,7 +150,7 @@ def judge(results: pd.DataFrame, cases: dict, own_params: dict | None = None) ->
         own = (own_params or {}).get(tuple(key[:3]))
         explored = own is not None and key[3] != own
         judged = []
-        for idx, row in g.iterrows():
+        for idx, row in g.sort_values("n", ascending=False).iterrows():  # details name the finest n first
             v, d = (NONE, f"run with other parameters than the case's own ({key[3]})") if explored else judge_row(case, row)
             frame.at[idx, "verdict"], frame.at[idx, "verdict_detail"] = v, d
             judged.append((v, d))
@@ -158,8 +159,10 @@ def judge(results: pd.DataFrame, cases: dict, own_params: dict | None = None) ->
         problems = order_problems(case, exp, g) if exp is not None and worst in (PASS, FAILS) else []
         if problems:
             worst = FAILS
-        details = problems + [d for v, d in judged if v == worst and d]
-        groups.append(dict(zip(GROUP, key), verdict=worst, verdict_detail="; ".join(dict.fromkeys(details))[:1000],
+        details = list(dict.fromkeys(problems + [d for v, d in judged if v == worst and d]))
+        if len(details) > 2:
+            details = details[:2] + [f"and {len(details) - 2} more"]
+        groups.append(dict(zip(GROUP, key), verdict=worst, verdict_detail="; ".join(details)[:1000],
                            runs=len(g), n_max=int(g["n"].max()), note=exp.note if exp is not None else ""))
     return frame, pd.DataFrame(groups)
 

@@ -8,6 +8,7 @@
     drift = 1e-12                  # |drift| of every conserved total at most this, at every n
     [expect.characteristics]
     fails = "crossed"              # an expected failure: every run fails, its reason contains this
+                                   # (or a list of texts: any of them)
     [expect.sph.variants.no-conductivity]
     min = { blip_p = 0.05 }        # a designed failure mode that runs: the defect must show
     [expect.conservative-particles]
@@ -44,7 +45,7 @@ class Expectation:
     linf: Mapping[str, float] = field(default_factory=dict)
     drift: Mapping[str, float] = field(default_factory=dict)  # total -> bound; "*" for every total
     exact: bool = False
-    fails: str | None = None
+    fails: tuple[str, ...] | None = None  # an expected failure: the reason contains one of these
     max: Mapping[str, float] = field(default_factory=dict)
     min: Mapping[str, float] = field(default_factory=dict)
     note: str = ""
@@ -96,9 +97,12 @@ def _one(source: str, label: str, t, fields, totals) -> Expectation:
         kw["exact"] = t["exact"]
     if "fails" in t:
         f = t["fails"]
-        if not isinstance(f, str) or not f.strip() or len(f) > 200:
-            raise CaseError(f"{source}: [{label}].fails must be a short text the failure reason contains, got {f!r}"[:300])
-        kw["fails"] = f
+        texts = [f] if isinstance(f, str) else f
+        if not (isinstance(texts, list) and texts and all(isinstance(x, str) and x.strip() and len(x) <= 200
+                                                          for x in texts)):
+            raise CaseError(f"{source}: [{label}].fails must be a short text the failure reason contains "
+                            f"(or a list of them), got {f!r}"[:300])
+        kw["fails"] = tuple(texts)
     for key in ("max", "min"):
         if key in t:
             kw[key] = _table_of_numbers(source, f"[{label}].{key}", t[key], None, "result column", positive=False)
