@@ -34,7 +34,7 @@ def step_runner(n):
     args = tuple(q[k] for k in RK_ARGUMENTS)
 
     def one_step():
-        dt, _ = K.time_step(x, h, u, q["g"], p["cfl"], q["nu"], q["beta"], q["kappa"], q["scheme"])
+        dt, _ = K.time_step(x, h, u, q["g"], p["cfl"], q["nu"], q["beta"], q["kappa"])
         return K.rk_step(x, h, u, m, dt, *args)
 
     one_step()  # compile / load from cache outside the timing

@@ -72,8 +72,8 @@ from numba import njit
 
 from .front import place_fronts, place_fronts_mass
 from .massform import depth_from_mass
-from .mls import gradients
-from .pairs import face_pressure, limited_slope, pair_terms
+from .pairs import pair_force
+from .slopes import slopes
 
 OUTFLOW, REFLECTIVE = 0, 1
 SSP_RK2, SSP_RK3 = 2, 3
@@ -131,7 +131,7 @@ def extend(x, h, u, a, b, left_bc, right_bc, ng):
 
 
 @njit(cache=True)
-def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, radius, kind, alpha, ng, limit, pairwise,
+def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit, pairwise,
         mass_form, dx, dq, du):
     """Fill ``dx, dq, du`` with the time derivatives (``dq = dh/dt``, or ``dm/dt``
     with ``mass_form``; module docstring); returns the number of linear MLS
@@ -141,9 +141,9 @@ def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, radius, kind, a
     ne = xe.shape[0]
     hx = np.empty(ne)
     ux = np.empty(ne)
-    fallbacks = gradients(xe, he, ue, first, first + n, radius, kind, alpha, hx[first:], ux[first:])
-    gradients(xe, he, ue, 0, first, radius, kind, alpha, hx, ux)  # ghosts: for the pair terms
-    gradients(xe, he, ue, first + n, ne, radius, kind, alpha, hx[first + n:], ux[first + n:])
+    sh = np.empty(ne)
+    su = np.empty(ne)
+    fallbacks = slopes(xe, he, ue, fit, radius, kind, alpha, limit, hx, ux, sh, su)
     for j in range(n):
         if h[j] > 0.0:
             dx[j] = u[j]
@@ -163,31 +163,40 @@ def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, radius, kind, a
             inflow -= h[n - 1] * u[n - 1]
     if nu <= 0.0 and kappa <= 0.0 and not pairwise:
         return fallbacks, inflow
-    for k in range(max(first - 1, 0), min(first + n, ne - 1)):  # pair (k, k+1), one of them a particle
+    lo = max(first - 1, 0)
+    hi = min(first + n, ne - 1)  # pairs (k, k+1), k = lo .. hi - 1, one of them a particle
+    c_next = math.sqrt(g * max(he[lo], 0.0))
+    for k in range(lo, hi):
+        c_k = c_next
+        c_next = math.sqrt(g * max(he[k + 1], 0.0))
         if he[k] <= 0.0 or he[k + 1] <= 0.0:
             continue  # nothing across a front node (its pressure is zero)
-        step = xe[k + 1] - xe[k]
-        h_left = he[k] + 0.5 * step * limited_slope(xe, he, hx[k], k, limit)
-        h_right = he[k + 1] - 0.5 * step * limited_slope(xe, he, hx[k + 1], k + 1, limit)
-        u_left = ue[k] + 0.5 * step * limited_slope(xe, ue, ux[k], k, limit)
-        u_right = ue[k + 1] - 0.5 * step * limited_slope(xe, ue, ux[k + 1], k + 1, limit)
-        pi, flux = pair_terms(u_right - u_left, he[k], he[k + 1], h_right - h_left, g, nu, beta, kappa)
-        if pairwise:
-            pi += face_pressure(h_left, h_right, g)
-        exchange = mass_form and k >= first and k + 1 < first + n  # particle-particle pairs only
-        for side in range(2):
-            i = k + side  # extended index
-            j = i - first
-            if j < 0 or j >= n or i == 0 or i == ne - 1:
-                continue
-            sign = 1.0 if side == 1 else -1.0
-            du[j] += sign * pi / m[j]
-            if mass_form:
-                if exchange:
-                    dq[j] -= sign * flux
-                    du[j] += 0.5 * flux * (ue[k + 1] - ue[k]) / m[j]  # the mass moves at the pair's mean u
-            else:
-                dq[j] -= sign * flux / (0.5 * (xe[i + 1] - xe[i - 1]))
+        half = 0.5 * (xe[k + 1] - xe[k])
+        force, flux = pair_force(he[k] + half * sh[k], he[k + 1] - half * sh[k + 1],
+                                 ue[k] + half * su[k], ue[k + 1] - half * su[k + 1],
+                                 0.5 * (he[k] + he[k + 1]), 0.5 * (c_k + c_next), g, nu, beta, kappa, pairwise)
+        left = k - first  # the pair's particles (a ghost or an array end has none)
+        right = left + 1
+        has_left = left >= 0 and k > 0
+        has_right = right < n and k + 1 < ne - 1
+        if has_left:
+            du[left] -= force / m[left]
+        if has_right:
+            du[right] += force / m[right]
+        if mass_form:
+            if left >= 0 and right < n:  # particle-particle pairs only (the boundary flux does the ends)
+                carried = 0.5 * flux * (ue[k + 1] - ue[k])  # the mass moves at the pair's mean u
+                if has_left:
+                    dq[left] += flux
+                    du[left] += carried / m[left]
+                if has_right:
+                    dq[right] -= flux
+                    du[right] += carried / m[right]
+        else:
+            if has_left:
+                dq[left] += flux / (0.5 * (xe[k + 1] - xe[k - 1]))
+            if has_right:
+                dq[right] -= flux / (0.5 * (xe[k + 2] - xe[k]))
     return fallbacks, inflow
 
 
@@ -205,7 +214,7 @@ def _stage_done(x1, q1, u1, h, m, a, b, mass_form):
 
 
 @njit(cache=True)
-def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, radius, kind, alpha, ng, limit,
+def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
             pairwise, mass_form, scheme):
     """One SSP Runge-Kutta step, 2 or 3 stages, written with increments
     (``y1 = y + dt k1``; RK2: ``y' = y + dt (k1 + k2)/2``; RK3: ``y2 = y + dt (k1 + k2)/4``,
@@ -223,13 +232,13 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, radius,
     kq2 = np.empty(n)
     ku2 = np.empty(n)
     q = m if mass_form else h
-    fb, f1 = rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, radius, kind, alpha, ng, limit,
+    fb, f1 = rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
                  pairwise, mass_form, kx1, kq1, ku1)
     x1 = x + dt * kx1
     q1 = q + dt * kq1
     u1 = u + dt * ku1
     h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form)
-    fb2, f2 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, radius, kind, alpha, ng, limit,
+    fb2, f2 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
                   pairwise, mass_form, kx2, kq2, ku2)
     fb += fb2
     w = 0.5 if scheme == SSP_RK2 else 0.25
@@ -246,7 +255,7 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, radius,
     h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form)
     if scheme == SSP_RK2:
         return x1, h1, u1, m1, fb, 0.5 * dt * (f1 + f2)
-    fb3, f3 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, radius, kind, alpha, ng, limit,
+    fb3, f3 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
                   pairwise, mass_form, kx2, kq2, ku2)
     fb += fb3
     x1 = np.empty(n)
@@ -261,23 +270,35 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, radius,
 
 
 @njit(cache=True)
-def time_step(x, h, u, g, cfl, nu, beta, kappa, scheme):
+def time_step(x, h, u, g, cfl, nu, beta, kappa):
     """``(dt, j)``: the step and the particle that limits it,
 
-        dt = min_j min(cfl dx_j / (|u_j| + c_j), D dx_j / (nu (c_j + 2 beta |du_j|) + kappa c_j)),
+        dt = cfl min_j s_j / w_j,   w_j = max(c_j + |du_j|, 2 nu (c_j + 2 beta |du_j|), 2 kappa c_j),
 
-    ``dx_j`` the smaller of the particle's gaps (the spacing on a uniform set;
-    with cfl < 1/2 no two neighbours can cross in one step), ``c_j = sqrt(g h_j)``,
-    ``|du_j|`` its larger velocity jump to a neighbour. The second bound is the
-    explicit-diffusion limit of the pair terms: on the grid-scale mode they
-    damp at the rate ``4 (nu (c + 2 beta |du|) + kappa c) / dx`` (the quadratic
-    term linearised), and SSP-RK2 / RK3 are stable on the negative real axis
-    up to 2 / 2.5, so ``D = 0.45 / 0.55`` keeps 10% margin. dt = 0 for a
-    degenerate gap."""
+    ``s_j`` the smaller of the particle's gaps, ``c_j = sqrt(g h_j)``, ``|du_j|``
+    its larger velocity jump to a neighbour; at the two end particles
+    ``|u_j| + c_j`` takes the place of ``c_j + |du_j|``. dt = 0 for a degenerate gap.
+
+    Why these speeds. The particles move with the fluid, so what limits the
+    step is Galilean invariant: the waves run at c relative to the particles,
+    and neighbours close in at |du|, which cfl < 1 keeps below one gap per step.
+    Only the end particles see the absolute velocity: the open-end management
+    expects an end particle to move by less than a gap per step, and at a wall
+    its distance to the wall is about half a gap (for subcritical flow |u| < c,
+    cfl < 1 keeps it inside). The dissipative pair terms: on the grid-scale
+    mode the limiter zeroes the slopes and the centred acoustic terms vanish,
+    so u and h decouple and damp at the rates ``4 nu (c + 2 beta |du|) / s`` (Pi,
+    the quadratic term linearised) and ``4 kappa c / s`` (F); the larger of the
+    two, not their sum, is the eigenvalue, and ``w`` makes it ``2 w / s``, inside
+    the negative real interval of SSP-RK3 (2.51) / SSP-RK2 (2) for cfl <= 1.25 / 1.
+    Over all modes, linearised on uniform particles (eigenvalues
+    ``(c dt / s) (-4 nu sin^2(theta/2) +- i sqrt(sin^2 theta (3/2 - cos(theta)/2)))``
+    for nu = kappa), SSP-RK3 is stable up to ``c dt / s`` = 1.19 with the Rusanov
+    values nu = kappa = 1/2 and 1.39 without dissipation; SSP-RK2 up to 1.0,
+    and not at all without dissipation."""
     n = x.shape[0]
     best = np.inf
     which = 0
-    damp = 0.45 if scheme == SSP_RK2 else 0.55
     for j in range(n):
         s = np.inf
         jump = 0.0
@@ -290,13 +311,10 @@ def time_step(x, h, u, g, cfl, nu, beta, kappa, scheme):
         if not s > 0.0:
             return 0.0, j
         c = math.sqrt(g * max(h[j], 0.0))
-        speed = abs(u[j]) + c
-        if speed > 0.0 and cfl * s / speed < best:
-            best = cfl * s / speed
-            which = j
-        rate = nu * (c + 2.0 * beta * jump) + kappa * c
-        if rate > 0.0 and damp * s / rate < best:
-            best = damp * s / rate
+        w = abs(u[j]) + c if j == 0 or j == n - 1 else c + jump
+        w = max(w, 2.0 * nu * (c + 2.0 * beta * jump), 2.0 * kappa * c)
+        if w > 0.0 and cfl * s / w < best:
+            best = cfl * s / w
             which = j
     return best, which
 

@@ -2,7 +2,7 @@
 
 For the pair (j, j+1) with gap ``d = x_{j+1} - x_j``, the depth and velocity
 are reconstructed at the interface from each side with the MLS slopes
-(:mod:`.mls`), limited (``limiter``: ``none``; ``minmod``; ``mc``, the
+(:mod:`.slopes`), limited (``limiter``: ``none``; ``minmod``; ``mc``, the
 monotonized central limiter, the default)::
 
     h_L = h_j + sigma_j d/2,      h_R = h_{j+1} - sigma_{j+1} d/2     (likewise u),
@@ -34,32 +34,15 @@ solution is smooth and not at an extremum, the full jump at a bore. With
 
 Both dissipative terms vanish like d^3 in smooth monotone flow; no pair is
 formed with a front node (``h = 0``), whose pressure is zero (free surface).
+
+:func:`pair_force` is the one place where a pair's force and mass exchange are
+computed from its interface states (a bottom b(x) would enter here: the
+pressure from the free surface h + b).
 """
 
 from __future__ import annotations
 
-import math
-
 from numba import njit
-
-NO_LIMITER, MINMOD, MC = 0, 1, 2
-LIMITERS = {"none": NO_LIMITER, "minmod": MINMOD, "mc": MC}
-
-
-@njit(cache=True)
-def limited_slope(xe, fe, fx, i, limit):
-    """The MLS slope ``fx`` of point i limited against its one-sided difference
-    quotients (unchanged for ``NO_LIMITER`` and at the ends of the arrays)."""
-    if limit == NO_LIMITER or i == 0 or i == xe.shape[0] - 1:
-        return fx
-    dl = (fe[i] - fe[i - 1]) / (xe[i] - xe[i - 1])
-    dr = (fe[i + 1] - fe[i]) / (xe[i + 1] - xe[i])
-    theta = 1.0 if limit == MINMOD else 2.0
-    if fx > 0.0 and dl > 0.0 and dr > 0.0:
-        return min(fx, theta * dl, theta * dr)
-    if fx < 0.0 and dl < 0.0 and dr < 0.0:
-        return max(fx, theta * dl, theta * dr)
-    return 0.0
 
 
 @njit(cache=True)
@@ -71,12 +54,24 @@ def face_pressure(h_left, h_right, g):
 
 
 @njit(cache=True)
-def pair_terms(du_res, h_left, h_right, dh_res, g, nu, beta, kappa):
+def pair_terms(du_res, hbar, cbar, dh_res, nu, beta, kappa):
     """``(Pi, F)``: the viscous pressure and the mass flux (towards the left
-    particle) of one pair from its residual jumps (module docstring)."""
-    hbar = 0.5 * (h_left + h_right)
-    cbar = 0.5 * (math.sqrt(g * h_left) + math.sqrt(g * h_right))
+    particle) of one pair from its residual jumps, with ``hbar``, ``cbar`` the
+    pair's mean depth and celerity (module docstring)."""
     pi = -nu * hbar * cbar * du_res
     if du_res < 0.0:
         pi += beta * nu * hbar * du_res * du_res
     return pi, kappa * cbar * dh_res
+
+
+@njit(cache=True)
+def pair_force(h_left, h_right, u_left, u_right, hbar, cbar, g, nu, beta, kappa, pairwise):
+    """``(P, F)`` of one pair from its interface states: the pressure the pair
+    exchanges, ``P = p* + Pi`` (``pairwise``; the lecture form's pressure force
+    is ``-g h_x`` at the particles, so there ``P = Pi``), pushing the left
+    particle to the left and the right one to the right, and the mass flux F
+    towards the left particle."""
+    pi, flux = pair_terms(u_right - u_left, hbar, cbar, h_right - h_left, nu, beta, kappa)
+    if pairwise:
+        pi += face_pressure(h_left, h_right, g)
+    return pi, flux

@@ -43,21 +43,21 @@ import pandas as pd
 
 import pmbench
 
+from . import advance as A
 from . import kernels as K
 from .front import place_fronts, place_fronts_mass
 from .initial import initial_particles
-from .management import drop_outside, insert_inflow, merge_outside, split_inflow, split_long
 from .massform import depth_from_mass
 from .mls import WEIGHTS
-from .pairs import LIMITERS
 from .reconstruct import dry_aware_linear
+from .slopes import FITS, LIMITERS, THREE_POINT
 
 HISTORY_ROWS = 400
 DT_COLLAPSE = 1e-6  # a step below this fraction of the first one is a collapse
 INTEGRATORS = {"ssp-rk2": K.SSP_RK2, "ssp-rk3": K.SSP_RK3}
 DEPTHS = ("mass", "lecture")
 MOMENTUMS = ("pairwise", "lecture")
-RK_ARGUMENTS = ("a", "b", "left_bc", "right_bc", "g", "nu", "beta", "kappa", "radius", "kind", "alpha", "ng",
+RK_ARGUMENTS = ("a", "b", "left_bc", "right_bc", "g", "nu", "beta", "kappa", "fit", "radius", "kind", "alpha", "ng",
                 "limit", "pairwise", "mass_form", "scheme")  # kernels.rk_step after (x, h, u, m, dt)
 FAILURES = {
     1: "non-finite particle values",
@@ -81,7 +81,9 @@ class MLSShallowWater(pmbench.Solver):
                           "n": [100, 200, 400]}
     parameters = {
         "cfl": pmbench.Param(0.4, "time step dt = cfl min dx_j/(|u_j| + sqrt(g h_j)) (or the pair terms' explicit limit if smaller)"),
-        "radius": pmbench.Param(1.6, "MLS support radius in units of the local particle spacing"),
+        "fit": pmbench.Param("three-point", "MLS fit: three-point = the quadratic through each particle and its two "
+                             "neighbours (closed form); radius = over the support radius * spacing", choices=tuple(FITS)),
+        "radius": pmbench.Param(1.6, "MLS support radius in units of the local particle spacing (fit = radius)"),
         "weight": pmbench.Param("gaussian", "MLS weight on |x - x0|/r < 1 (matters once the support holds > 3 points, radius >~ 2)",
                                 choices=tuple(WEIGHTS)),
         "alpha": pmbench.Param(4.0, "shape of the Gaussian weight exp(-alpha d^2/r^2)"),
@@ -127,10 +129,11 @@ def step_arguments(case, p: dict) -> dict:
     solver's parameters (also used by the benchmarks)."""
     a, b = (float(v) for v in case.domain.x)
     radius = float(p["radius"])
+    fit = FITS[p["fit"]]
     return {"a": a, "b": b, "left_bc": _bc(case.domain.left), "right_bc": _bc(case.domain.right),
             "g": float(case.parameters["g"]), "nu": float(p["viscosity"]), "beta": float(p["viscosity_quadratic"]),
-            "kappa": float(p["depth_diffusion"]), "radius": radius, "kind": WEIGHTS[p["weight"]],
-            "alpha": float(p["alpha"]), "ng": int(math.ceil(radius)) + 1, "limit": LIMITERS[p["limiter"]],
+            "kappa": float(p["depth_diffusion"]), "fit": fit, "radius": radius, "kind": WEIGHTS[p["weight"]],
+            "alpha": float(p["alpha"]), "ng": 2 if fit == THREE_POINT else int(math.ceil(radius)) + 1, "limit": LIMITERS[p["limiter"]],
             "pairwise": p["momentum"] == "pairwise", "mass_form": p["depth"] == "mass",
             "scheme": INTEGRATORS[p["integrator"]]}
 
@@ -149,81 +152,54 @@ def start(case, n: int, p: dict):
 
 def run(case, n: int, p: dict) -> pmbench.Result:
     q = step_arguments(case, p)
-    a, b, lbc, rbc, g, mass_form = q["a"], q["b"], q["left_bc"], q["right_bc"], q["g"], q["mass_form"]
+    a, b, g, mass_form = q["a"], q["b"], q["g"], q["mass_form"]
     t_end = float(case.run.t_end)
-    cfl = float(p["cfl"])
-    kernel_args = tuple(q[k] for k in RK_ARGUMENTS)
     x, h, u, m, s0 = start(case, n, p)
-    max_length = float(p["split"]) * s0
+    step_args = (float(p["cfl"]), float(p["split"]) * s0) + tuple(q[k] for k in RK_ARGUMENTS)
     if np.count_nonzero(m > 0) < 3:
         return pmbench.Result(t=0.0, x=x, fields={"h": h, "u": u}, status="failed",
                               reason="fewer than 3 wet particles at t = 0")
     t, steps, particle_steps = 0.0, 0, 0
-    events = {"inserted": 0, "dropped": 0, "split": 0, "linear_fits": 0}
+    counts = np.zeros(4, dtype=np.int64)  # linear fits, dropped / merged, inserted, split
     inflow_m = inflow_p = 0.0
-    flux0 = K.boundary_flux(x, h, u, lbc, rbc, g)
-    pending_left = pending_right = 0.0
+    pending = np.zeros(2)  # lecture form: inflow mass not yet inserted at a, b
     rows = []
     mass0, mom0, pm0, pmu0 = K.totals(x, h, u, m, a, b)
     scale_p = float(np.sum(m * (np.abs(u) + np.sqrt(g * h)))) or 1.0
     rows.append((0.0, mass0, mom0, 0.0, 0.0, pm0))
-    stride = dt0 = None
+    stride = None
+    dt_floor = 0.0
     reason = ""
     while t < t_end:
         pmbench.check_time(t)
-        dt, _ = K.time_step(x, h, u, g, cfl, q["nu"], q["beta"], q["kappa"], q["scheme"])
-        if dt0 is None:
-            dt0 = dt
+        count = len(x)
+        xn, hn, un, mn, dt, code, step_m, step_p, step_counts = A.advance(x, h, u, m, t, t_end, dt_floor, pending,
+                                                                          *step_args)
+        if stride is None:
+            dt_floor = DT_COLLAPSE * dt
             stride = max(1, int(t_end / dt / HISTORY_ROWS)) if dt > 0 else 1
-        if not dt > DT_COLLAPSE * dt0:
+        if code == A.FAILED_COLLAPSE:
             reason = _collapse_reason(x, h, dt, t)
             break
-        if t + dt >= t_end * (1.0 - 1e-14):
-            dt = t_end - t
-        xn, hn, un, mn, fb, step_inflow = K.rk_step(x, h, u, m, dt, *kernel_args)
-        code = K.check_state(xn, hn, un, a, b, lbc, rbc)
-        if code:
+        if code in FAILURES:
             reason = f"{FAILURES[code]} at t = {t + dt:.6g}"
             break
-        events["linear_fits"] += int(fb)
-        particle_steps += len(x)
-        flux1 = K.boundary_flux(xn, hn, un, lbc, rbc, g)
-        inflow_p += 0.5 * dt * (flux0[2] + flux1[2] + flux0[3] + flux1[3])
+        x, h, u, m = xn, hn, un, mn
         t = t_end if dt == t_end - t else t + dt
         steps += 1
-        if mass_form:  # the end particles' masses took exactly step_inflow
-            x, h, u, m, k, removed = merge_outside(xn, hn, un, mn, a, b, lbc, rbc)
-            inflow_m += step_inflow - removed
-            events["dropped"] += int(k)
-            x, h, u, m, k = split_inflow(x, h, u, m, a, b, lbc, rbc)
-            events["inserted"] += int(k)
-        else:
-            in_left = 0.5 * dt * (flux0[0] + flux1[0])
-            in_right = 0.5 * dt * (flux0[1] + flux1[1])
-            pending_left += in_left
-            pending_right += in_right
-            inflow_m += in_left + in_right
-            x, h, u, m, k = drop_outside(xn, hn, un, mn, a, b, lbc, rbc)
-            events["dropped"] += int(k)
-            x, h, u, m, k, pending_left, pending_right = insert_inflow(
-                x, h, u, m, a, b, lbc, rbc, pending_left, pending_right)
-            events["inserted"] += int(k)
-        x, h, u, m, k = split_long(x, h, u, m, a, b, lbc, rbc, max_length, q["radius"], q["kind"], q["alpha"],
-                                   q["ng"], mass_form)
-        events["split"] += int(k)
-        if mass_form:  # merges, insertions and splits change the cells
-            depth_from_mass(x, m, h, a, b)
-            place_fronts_mass(x, h, u, m)
-        elif k:
-            place_fronts(x, h, u, m)
-        if np.count_nonzero(m > 0) < 3:
+        particle_steps += count
+        inflow_m += step_m
+        inflow_p += step_p
+        counts += step_counts
+        if code == A.FAILED_FEW_WET:
             reason = f"fewer than 3 wet particles left at t = {t:.6g}"
             break
-        flux0 = K.boundary_flux(x, h, u, lbc, rbc, g)
         if steps % stride == 0 or t >= t_end:
             mass, mom, pm, _ = K.totals(x, h, u, m, a, b)
             rows.append((t, mass, mom, inflow_m, inflow_p, pm))
 
+    events = {"inserted": int(counts[2]), "dropped": int(counts[1]), "split": int(counts[3]),
+              "linear_fits": int(counts[0])}
     history = pd.DataFrame(rows, columns=["t", "mass", "momentum", "inflow_mass", "inflow_momentum", "particle_mass"])
     events["particle_steps"] = particle_steps
     fields = {"h": h, "u": u}
