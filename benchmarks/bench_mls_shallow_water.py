@@ -1,23 +1,27 @@
 """Cost of the MLS shallow-water particle method (pytest-benchmark; never asserts on time).
 
-* one time step (step size + one SSP-RK3 step: three MLS right-hand sides)
-  on the dam-break-wet particles at n = 10^3, 10^4 and, when benchmarking,
-  10^5: the per-step cost should grow like n (neighbours by sorted order);
-* the whole dam-break-wet solve at n = 400 and 800, with its L1(h).
+* one whole time step (:func:`.advance.advance`: step size, one SSP-RK3 step
+  of three right-hand sides, checks, open ends, splits) on the dam-break-wet
+  particles at n = 10^3, 10^4 and, when benchmarking, 10^5: the per-step cost
+  should grow like n (neighbours by sorted order, fits in closed form);
+* the whole dam-break-wet solve at n = 800 and 1600 (and 3200 when
+  benchmarking), with its L1(h).
 
 ``extra_info``: ``n``, ``steps``, ``particle_steps_per_s``, for the steps the
-cost exponent against the next smaller size, for the solves ``l1_h``/``l1_u``.
+cost exponent against the next smaller size, for the solves ``l1_h``/``l1_u``
+and the mass drift.
 """
 
 from __future__ import annotations
 
 import time
 
+import numpy as np
 import pytest
 
 import pmbench
 from benchkit import CostExponent, bench_solve, fastest_seconds, skip_unless_benchmarking
-from pmbench_plugins.mls_shallow_water import kernels as K
+from pmbench_plugins.mls_shallow_water.advance import advance
 from pmbench_plugins.mls_shallow_water.solver import RK_ARGUMENTS, MLSShallowWater, start, step_arguments
 
 SOLVER = "mls-shallow-water"
@@ -26,16 +30,17 @@ _per_step = CostExponent()
 
 
 def step_runner(n):
-    """A closure doing one step (dt, RK step) on the case's initial particles."""
+    """A closure doing one whole step (as the solver's loop does) on the case's initial particles."""
     case = pmbench.load_case(CASE)
     p = {k: v.default for k, v in MLSShallowWater.parameters.items()}
     q = step_arguments(case, p)
-    x, h, u, m, _ = start(case, n, p)
-    args = tuple(q[k] for k in RK_ARGUMENTS)
+    x, h, u, m, s0 = start(case, n, p)
+    args = (float(p["cfl"]), float(p["split"]) * s0) + tuple(q[k] for k in RK_ARGUMENTS)
+    pending = np.zeros(2)
+    t_end = float(case.run.t_end)
 
     def one_step():
-        dt, _ = K.time_step(x, h, u, q["g"], p["cfl"], q["nu"], q["beta"], q["kappa"])
-        return K.rk_step(x, h, u, m, dt, *args)
+        return advance(x, h, u, m, 0.0, t_end, 0.0, pending, *args)
 
     one_step()  # compile / load from cache outside the timing
     return one_step
@@ -57,6 +62,8 @@ def test_bench_one_step(benchmark, n):
     benchmark.extra_info.update(n=n, steps=1, particle_steps_per_s=n / seconds, **_per_step.record(n, seconds))
 
 
-@pytest.mark.parametrize("n", [400, 800])
+@pytest.mark.parametrize("n", [800, 1600, 3200])
 def test_bench_solve(benchmark, n):
+    if n > 1600:
+        skip_unless_benchmarking(benchmark)
     bench_solve(benchmark, CASE, SOLVER, n, metrics=("tv_excess_h", "drift_mass"))

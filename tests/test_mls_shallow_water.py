@@ -12,12 +12,15 @@ import numpy as np
 import pytest
 
 import pmbench
+from pmbench.exact import exact_solution
 from pmbench_plugins.mls_shallow_water import kernels as K
 from pmbench_plugins.mls_shallow_water.front import front_distance, place_fronts
 from pmbench_plugins.mls_shallow_water.initial import cell_centres
 from pmbench_plugins.mls_shallow_water.management import split_long
 from pmbench_plugins.mls_shallow_water.massform import depth_from_mass, mass_cells
-from pmbench_plugins.mls_shallow_water.mls import WEIGHTS, mls_derivative
+from pmbench_plugins.mls_shallow_water.mls import GAUSSIAN, WEIGHTS, mls_derivative
+from pmbench_plugins.mls_shallow_water.reconstruct import bore_windows, jump_positions
+from pmbench_plugins.mls_shallow_water.slopes import NO_LIMITER, RADIUS, THREE_POINT, slopes
 
 SOLVER = "mls-shallow-water"
 # the lecture's form of the method with the dissipation it had before the conservative form
@@ -93,6 +96,56 @@ def test_lsq_falls_back_to_a_line_with_two_points():
     assert fallbacks == 2 and np.allclose(fx, 2.0, rtol=0, atol=1e-14)
 
 
+def fitted_slopes(x, f, fit):
+    """Unlimited slopes of f (as depth and as velocity) at the points x by the solver's fit."""
+    x = np.ascontiguousarray(x, dtype=float)
+    f = np.ascontiguousarray(f, dtype=float)
+    out = [np.empty_like(x) for _ in range(4)]
+    fallbacks = slopes(x, f, f, fit, 1.6, GAUSSIAN, 4.0, NO_LIMITER, 0.0, *out)
+    return out[0], out[1], fallbacks
+
+
+def test_three_point_fit_is_the_radius_fit_on_graded_particles():
+    """On the solver's graded particles neighbouring gaps differ by at most the
+    factor e^rate, so the support 1.6 max(gaps) of an interior point never
+    reaches the second neighbours (at >= 2 e^-rate gaps): the radius-1.6 MLS fit
+    holds three points, where the quadratic least-squares fit interpolates
+    whatever the weight, and it is the closed-form three-point slope. The two
+    differ by round-off only: each is exact for quadratics with the error
+    bound of test_lsq_derivative_exact_for_quadratics, 1e3 eps max|f| / min gap.
+    And the closed form is itself exact for quadratics on any (here random)
+    points: the bound is the same, the three-point formula being a
+    combination of two difference quotients with weights in [0, 1]."""
+    x, _ = cell_centres(-5.0, 5.0, 400, [0.0], 2.5, 0.0125)
+    rng = np.random.default_rng(RNG_SEED)
+    for points in (x, np.sort(rng.uniform(-5.0, 5.0, 400))):
+        f = 0.3 * points**2 - points + 2.0
+        bound = 1e3 * EPS * np.abs(f).max() / np.diff(points).min()
+        hx, ux, fallbacks = fitted_slopes(points, f, THREE_POINT)
+        assert fallbacks == 0 and np.array_equal(hx, ux)
+        assert np.abs(hx - (0.6 * points - 1.0)).max() <= bound
+    f = np.sin(x) + 0.1 * x**2
+    three, _, _ = fitted_slopes(x, f, THREE_POINT)
+    radius, _, _ = fitted_slopes(x, f, RADIUS)
+    bound = 1e3 * EPS * np.abs(f).max() / np.diff(x).min()
+    assert np.abs(three - radius)[1:-1].max() <= bound
+
+
+def test_three_point_fit_of_the_velocity_skips_dry_points():
+    """A front node (h = 0) carries no velocity data: next to it the slope of u
+    is the one-sided difference over the wet neighbour (a linear fallback),
+    while the depth's fit still takes the node's h = 0."""
+    x = np.array([0.0, 0.1, 0.25, 0.3])
+    h = np.array([1.0, 0.8, 0.5, 0.0])
+    u = np.array([0.0, 0.2, 0.6, 5.0])
+    out = [np.empty(4) for _ in range(4)]
+    fallbacks = slopes(x, h, u, THREE_POINT, 1.6, GAUSSIAN, 4.0, NO_LIMITER, 0.0, *out)
+    hx, ux = out[0], out[1]
+    assert ux[2] == pytest.approx((0.6 - 0.2) / 0.15, rel=1e-14) and fallbacks >= 1
+    a, b = 0.15, 0.05
+    assert hx[2] == pytest.approx((b * (0.5 - 0.8) / a + a * (0.0 - 0.5) / b) / (a + b), rel=1e-14)
+
+
 # --- smooth and continuous solutions -------------------------------------------------
 
 def test_two_rarefactions_converge_and_plateau():
@@ -132,19 +185,27 @@ def test_smooth_wave_second_order_without_shocks():
 # --- the wet dam break: with and without dissipation ---------------------------------
 
 def test_dam_break_wet_with_viscosity():
-    """The issue's bound: L1(h) <= 1e-2 at n = 800 with the default parameters,
-    decreasing with n at order >= 0.6. What the theory expects: the scheme is
-    conservative (mass and momentum exact, so the waves run at the right
-    speeds) and first order at discontinuities, each wave spread over about
-    one local spacing, costing about |jump of h| x spacing in L1: the bore
-    0.455 x 0.0086 (the spacing behind it at n = 800) ~ 0.004, the two edges of
-    the fan (kinks, smoothed over a few spacings with a slope jump of 0.44 per
-    unit length) ~ 0.002 each; so ~0.008, within the bound."""
+    """The first issue's bound: L1(h) <= 1e-2 at n = 800 with the default
+    parameters, decreasing with n at order >= 0.6; and the performance issue's
+    goal, 1.5 x the L1 of PyClaw (Roe + MC, 3.64e-3) = 5.5e-3 at n = 800.
+    What the theory expects: the scheme is conservative (mass and momentum
+    exact, so the waves run at the right speeds) and first order at
+    discontinuities. The bore, drawn linearly, would cost about |[h]| x 1.5
+    spacings (0.455 x 1.5 x 0.0086, the spacing behind it, ~ 6e-3); shown as
+    a jump placed by mass (postprocess) it costs its position error and the
+    overshoot behind it, each O(|[h]| s / 4) ~ 1e-3 together. The L1 error of
+    the fan is a start-up error (it is set while the fan is a few spacings
+    wide: L1 does not change from t = 0.05 to t_end), first order in the
+    spacing at the jump: with uniform particles, about one spacing of ramp
+    of its 0.55 depth change on either side, 0.55 x 0.0125 ~ 7e-3; graded,
+    the spacing at the jump is 1/R = 1/2.5 of that, ~ 3e-3 (the fan's edges,
+    kinks smoothed over a few spacings, add a few 1e-4). Together ~4e-3, within
+    5.5e-3 by a third."""
     frame = pmbench.convergence("dam-break-wet", SOLVER, [100, 200, 400, 800])
     assert (frame["status"] == "ok").all()
     assert frame.attrs["order"]["h"] >= 0.6
     errors = frame.set_index("n")
-    assert errors.loc[800, "l1_h"] <= 1e-2
+    assert errors.loc[800, "l1_h"] <= 5.5e-3
     assert errors.loc[800, "l1_h"] < errors.loc[400, "l1_h"] < errors.loc[200, "l1_h"]
 
 
@@ -152,8 +213,10 @@ def test_lecture_form_has_the_bore_and_start_up_errors_the_default_removes():
     """The lecture's form (depth carried, -g h_x) with its dissipation is
     reachable by parameters, and is first order too but with the larger
     constant the issue reported: its start-up fan error and non-conservative
-    bore cost about twice the default's L1 at the same n, and it does not
-    conserve mass (its reconstruction's integral drifts by O(s))."""
+    bore cost at least 1.5 times the default's L1 at the same n (the issue
+    reported twice the conservative form on uniform particles, before the
+    grading and the bore post-processing), and it does not conserve mass
+    (its reconstruction's integral drifts by O(s))."""
     case = pmbench.load_case("dam-break-wet")
     lecture = pmbench.solve(case, SOLVER, 400, **LECTURE)
     default = pmbench.solve(case, SOLVER, 400)
@@ -178,8 +241,27 @@ def test_dam_break_wet_inviscid_variant_is_a_result():
         assert "t = " in res.reason and res.t < case.run.t_end
 
 
+def test_time_step_is_galilean_and_takes_the_larger_dissipation_rate():
+    """Particles move with the fluid: a uniform velocity U added to all of them
+    leaves the waves (c relative to the fluid) and the closing speeds |du|
+    unchanged, so the step is the same wherever an interior particle limits it
+    (here: the interior spacing s is a third of the end particles' gaps, which
+    use |u| + c). On a lake with c = 1, nu = kappa = 1/2 damp u and h at equal
+    rates 4 nu c / s = 2 c / s on the grid-scale mode, and the step is
+    cfl s / max(c, 2 nu c, 2 kappa c) = cfl s: the two rates act on different
+    variables, their sum (which would halve the step) is not an eigenvalue."""
+    s = 0.01
+    x = np.concatenate(([0.0], 0.03 + s * np.arange(50), [0.03 + 49 * s + 0.03]))
+    h = np.ones_like(x)
+    cfl = 0.9
+    dt0, j0 = K.time_step(x, h, np.zeros_like(x), 1.0, cfl, 0.5, 2.0, 0.5)
+    dt1, j1 = K.time_step(x, h, np.full_like(x, 0.5), 1.0, cfl, 0.5, 2.0, 0.5)
+    assert dt0 == pytest.approx(cfl * s, rel=1e-12) and dt1 == dt0
+    assert 0 < j0 < len(x) - 1 and 0 < j1 < len(x) - 1
+
+
 def test_time_step_over_the_limit_fails_cleanly():
-    """With no dissipation the step is cfl dx/(|u| + c). Linearised on uniform
+    """With no dissipation the step is cfl dx/(c + |du|). Linearised on uniform
     particles, the cells change with the centred velocity difference (symbol
     i sin(theta)/dx) and the interface pressures with the symbol
     i (3/2 sin(theta) - 1/4 sin(2 theta))/dx, so the acoustic eigenvalues are
@@ -356,10 +438,48 @@ def test_two_shocks_converge_with_the_conservative_form():
     """Two bores moving apart: with mass and momentum both conserved the bores
     satisfy their jump conditions, so the plateau depth and the bore speeds
     are right and L1 is first order (margin 0.1: >= 0.9). (The lecture form
-    lost 0.27% of the mass here and its bores lagged by 1%, independently of n.)"""
-    frame = pmbench.convergence("sw-two-shocks", SOLVER, [100, 200, 400])
+    lost 0.27% of the mass here and its bores lagged by 1%, independently of n.)
+    This is a statement on the scheme, so it is measured on the particles'
+    linear field (postprocess off): the bore post-processing takes the
+    bores' smearing, O(s) with a large constant, out of L1, leaving terms
+    of the same order with a smaller constant that reach their asymptotic
+    rate only beyond n = 400 (test_bore_postprocessing checks it)."""
+    frame = pmbench.convergence("sw-two-shocks", SOLVER, [100, 200, 400], postprocess=False)
     assert (frame["status"] == "ok").all()
     assert frame.attrs["order"]["h"] >= 0.9
+
+
+def test_bore_postprocessing_places_the_jump_by_mass():
+    """The shown bore (postprocess) is a jump from (h_A, u_A) to (h_B, u_B) at the
+    x_s where h_A (x_s - x_A) + h_B (x_B - x_s) is the linear field's mass over
+    [x_A, x_B] (trapezoidal sum: round-off, a few eps of h_A (x_B - x_A)), with
+    x_A <= x_s <= x_B. On sw-two-shocks both bores are found, and the scheme
+    conserving mass and momentum, they run at the exact speed: what remains
+    of their position error is O(s), the start-up offset and the mass of the
+    overshoot just behind the bore, within one initial spacing s0 = 10/n. The
+    jump replaces the linear ramp across the bore's 2-5 gaps, whose L1 error is
+    at least |[h]| s/4 per gap of ramp, by the position error and the
+    overshoot, so L1 drops. Smooth flow, the fans of the dam breaks and the dry
+    front have no compressive pair steeper than STEEPNESS times its
+    surroundings: there nothing is changed."""
+    case = pmbench.load_case("sw-two-shocks")
+    n = 400
+    res = pmbench.solve(case, SOLVER, n)
+    x, h, u = res.x, res.fields["h"], res.fields["u"]
+    starts, ends = bore_windows(x, h, u)
+    xs = jump_positions(x, h, starts, ends)
+    assert len(xs) == 2
+    for i, j, xj in zip(starts, ends, xs):
+        area = np.sum(0.5 * np.diff(x[i:j + 1]) * (h[i:j] + h[i + 1:j + 1]))
+        assert x[i] <= xj <= x[j]
+        assert abs(h[i] * (xj - x[i]) + h[j] * (x[j] - xj) - area) <= 8 * EPS * h[i] * (x[j] - x[i])
+    bores = [w.x for w in exact_solution(case).waves(case.run.t_end) if w.discontinuous]
+    assert np.abs(np.sort(xs) - np.sort(bores)).max() <= 10.0 / n
+    linear = pmbench.solve(case, SOLVER, n, postprocess=False)
+    assert pmbench.errors(case, res)["l1_h"] < pmbench.errors(case, linear)["l1_h"]
+    for name in ("sw-two-rarefactions", "dam-break-dry"):
+        other = pmbench.solve(name, SOLVER, 400)
+        assert len(bore_windows(other.x, other.fields["h"], other.fields["u"])[0]) == 0
 
 
 def test_mass_form_depths_and_split_remap():

@@ -46,7 +46,7 @@ def _wet_count(m):
 
 @njit(cache=True)
 def advance(x, h, u, m, t, t_end, dt_floor, pending, cfl, max_length, a, b, left_bc, right_bc, g, nu, beta,
-            kappa, fit, radius, kind, alpha, ng, limit, pairwise, mass_form, scheme):
+            kappa, fit, radius, kind, alpha, ng, limit, theta, pairwise, mass_form, scheme):
     """One step from time t (module docstring). ``pending`` (2 floats, updated in
     place) is the lecture form's inflow mass not yet given to an inserted
     particle at a and b. Returns ``(x, h, u, m, dt, code, inflow_mass,
@@ -61,8 +61,8 @@ def advance(x, h, u, m, t, t_end, dt_floor, pending, cfl, max_length, a, b, left
         dt = t_end - t
     flux0 = K.boundary_flux(x, h, u, left_bc, right_bc, g)
     xn, hn, un, mn, fallbacks, step_inflow = K.rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa,
-                                                       fit, radius, kind, alpha, ng, limit, pairwise, mass_form,
-                                                       scheme)
+                                                       fit, radius, kind, alpha, ng, limit, theta, pairwise,
+                                                       mass_form, scheme)
     code = K.check_state(xn, hn, un, a, b, left_bc, right_bc)
     if code:
         return x, h, u, m, dt, code, 0.0, 0.0, counts

@@ -131,7 +131,7 @@ def extend(x, h, u, a, b, left_bc, right_bc, ng):
 
 
 @njit(cache=True)
-def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit, pairwise,
+def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit, theta, pairwise,
         mass_form, dx, dq, du):
     """Fill ``dx, dq, du`` with the time derivatives (``dq = dh/dt``, or ``dm/dt``
     with ``mass_form``; module docstring); returns the number of linear MLS
@@ -143,12 +143,12 @@ def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, ki
     ux = np.empty(ne)
     sh = np.empty(ne)
     su = np.empty(ne)
-    fallbacks = slopes(xe, he, ue, fit, radius, kind, alpha, limit, hx, ux, sh, su)
+    fallbacks = slopes(xe, he, ue, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su)
     for j in range(n):
         if h[j] > 0.0:
             dx[j] = u[j]
             dq[j] = 0.0 if mass_form else -h[j] * ux[first + j]
-            du[j] = 0.0 if pairwise else -g * hx[first + j]
+            du[j] = 0.0 if pairwise else -g * hx[first + j] * m[j]  # m du/dt until the end
         else:  # a front node is placed, not integrated (front.py)
             dx[j] = 0.0
             dq[j] = 0.0
@@ -161,8 +161,19 @@ def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, ki
         if right_bc == OUTFLOW and m[n - 1] > 0.0:
             dq[n - 1] -= h[n - 1] * u[n - 1]
             inflow -= h[n - 1] * u[n - 1]
-    if nu <= 0.0 and kappa <= 0.0 and not pairwise:
-        return fallbacks, inflow
+    if nu > 0.0 or kappa > 0.0 or pairwise:
+        _pair_rates(xe, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, mass_form, dq, du)
+    for j in range(n):  # du held m du/dt
+        if h[j] > 0.0:
+            du[j] /= m[j]
+    return fallbacks, inflow
+
+
+@njit(cache=True)
+def _pair_rates(xe, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, mass_form, dq, du):
+    """Add every pair's force (to ``du``, which holds ``m du/dt`` here) and mass
+    exchange (to ``dq``) for the pairs with at least one particle (module docstring)."""
+    ne = xe.shape[0]
     lo = max(first - 1, 0)
     hi = min(first + n, ne - 1)  # pairs (k, k+1), k = lo .. hi - 1, one of them a particle
     c_next = math.sqrt(g * max(he[lo], 0.0))
@@ -179,25 +190,23 @@ def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, ki
         right = left + 1
         has_left = left >= 0 and k > 0
         has_right = right < n and k + 1 < ne - 1
-        if has_left:
-            du[left] -= force / m[left]
-        if has_right:
-            du[right] += force / m[right]
-        if mass_form:
-            if left >= 0 and right < n:  # particle-particle pairs only (the boundary flux does the ends)
-                carried = 0.5 * flux * (ue[k + 1] - ue[k])  # the mass moves at the pair's mean u
-                if has_left:
-                    dq[left] += flux
-                    du[left] += carried / m[left]
-                if has_right:
-                    dq[right] -= flux
-                    du[right] += carried / m[right]
-        else:
+        if mass_form and left >= 0 and right < n:  # particle-particle pairs exchange mass
+            carried = 0.5 * flux * (ue[k + 1] - ue[k])  # the mass moves at the pair's mean u
             if has_left:
-                dq[left] += flux / (0.5 * (xe[k + 1] - xe[k - 1]))
+                dq[left] += flux
+                du[left] += carried - force
             if has_right:
+                dq[right] -= flux
+                du[right] += carried + force
+            continue
+        if has_left:
+            du[left] -= force
+            if not mass_form:
+                dq[left] += flux / (0.5 * (xe[k + 1] - xe[k - 1]))
+        if has_right:
+            du[right] += force
+            if not mass_form:
                 dq[right] -= flux / (0.5 * (xe[k + 2] - xe[k]))
-    return fallbacks, inflow
 
 
 @njit(cache=True)
@@ -215,7 +224,7 @@ def _stage_done(x1, q1, u1, h, m, a, b, mass_form):
 
 @njit(cache=True)
 def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
-            pairwise, mass_form, scheme):
+            theta, pairwise, mass_form, scheme):
     """One SSP Runge-Kutta step, 2 or 3 stages, written with increments
     (``y1 = y + dt k1``; RK2: ``y' = y + dt (k1 + k2)/2``; RK3: ``y2 = y + dt (k1 + k2)/4``,
     ``y' = y + dt (k1 + k2 + 4 k3)/6``: the Shu-Osher convex combinations
@@ -233,13 +242,13 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
     ku2 = np.empty(n)
     q = m if mass_form else h
     fb, f1 = rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
-                 pairwise, mass_form, kx1, kq1, ku1)
+                 theta, pairwise, mass_form, kx1, kq1, ku1)
     x1 = x + dt * kx1
     q1 = q + dt * kq1
     u1 = u + dt * ku1
     h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form)
     fb2, f2 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
-                  pairwise, mass_form, kx2, kq2, ku2)
+                  theta, pairwise, mass_form, kx2, kq2, ku2)
     fb += fb2
     w = 0.5 if scheme == SSP_RK2 else 0.25
     x1 = np.empty(n)
@@ -256,7 +265,7 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
     if scheme == SSP_RK2:
         return x1, h1, u1, m1, fb, 0.5 * dt * (f1 + f2)
     fb3, f3 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
-                  pairwise, mass_form, kx2, kq2, ku2)
+                  theta, pairwise, mass_form, kx2, kq2, ku2)
     fb += fb3
     x1 = np.empty(n)
     q1 = np.empty(n)

@@ -114,6 +114,8 @@ def merge_outside(x, h, u, m, a, b, left_bc, right_bc):
     is kept); one whose inner neighbour is a front node is removed with its
     mass. Returns the arrays, the count merged or removed and the mass removed."""
     n = x.shape[0]
+    if n == 0 or not ((left_bc == OUTFLOW and x[0] < a) or (right_bc == OUTFLOW and x[n - 1] > b)):
+        return x, h, u, m, 0, 0.0  # sorted: only an end particle can have left
     lo = 0
     hi = n - 1
     mm = m.copy()
@@ -201,6 +203,11 @@ def split_long(x, h, u, m, a, b, left_bc, right_bc, max_length, radius, kind, al
     insertion); returns the arrays and the count split."""
     n = x.shape[0]
     if max_length <= 0.0 or n < 3:
+        return x, h, u, m, 0
+    widest = 0.0  # a cell is never longer than x_{j+1} - x_{j-1}: skip the lengths when none can be too long
+    for j in range(1, n - 1):
+        widest = max(widest, x[j + 1] - x[j - 1])
+    if widest <= max_length:
         return x, h, u, m, 0
     lengths = cell_lengths(x, h, a, b)
     mark = np.zeros(n, dtype=np.bool_)

@@ -1,4 +1,4 @@
-"""The solver's field between particles: linear interpolation of h and u, dry beyond a front.
+"""The solver's field between particles: linear interpolation of h and u, dry beyond a front, bores sharp.
 
 Between neighbouring particles h and u are linear; beyond the end particles
 they are constant (outflow, wall); where the end particle is a front node
@@ -6,19 +6,119 @@ they are constant (outflow, wall); where the end particle is a front node
 velocity of no water is taken as zero, as the exact solutions do). The
 integral of this h over [a, b] is what :func:`.kernels.totals` reports as the
 mass.
+
+Bore post-processing (``postprocess``, the counterpart of conservative-particles'
+Remark 18). The scheme captures a bore in a few particles with intermediate
+depths, their masses right (the scheme is conservative) but the jump, drawn
+linearly between them, smeared over two to three gaps: that alone is an L1
+error of about ``|[h]| x 1.5 gaps`` (wet dam break, n = 800: 3.6e-3 of the
+7.7e-3). Shown instead is a jump between the two particles A, B that bracket
+the bore, from ``(h_A, u_A)`` to ``(h_B, u_B)`` at the position ``x_s`` where
+
+    h_A (x_s - x_A) + h_B (x_B - x_s) = int_{x_A}^{x_B} (linear interpolant of h) dx,
+
+so the shown field holds exactly the mass of the linear one (and the
+history's mass stays the integral of the shown field); the particles
+themselves are not changed. The root lies in ``[x_A, x_B]`` because h is
+monotone there. A bore is found (:func:`bore_windows`) from its steepest pair
+k, which must be compressive (``u_{k+1} < u_k``: every shallow-water shock
+is; the fan's edges are expansive), a local maximum of ``|h_{k+1} - h_k| / gap``
+and, with the window A..B grown from it over the neighbouring pairs whose
+jumps have the same sign and at least ``WINDOW_FRACTION`` of its jump (at most
+``MAX_WINDOW`` gaps), at least ``STEEPNESS`` times steeper than the pairs
+just outside the window; its jump must be at least ``MIN_JUMP`` of the
+depth. A smooth profile fails the steepness test (its gradient changes by
+O(gap) from pair to pair), so smooth flow is shown linearly, as without the
+post-processing.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
+
+WINDOW_FRACTION = 0.05
+MAX_WINDOW = 6
+STEEPNESS = 4.0
+MIN_JUMP = 0.01
 
 
-def dry_aware_linear(x, h, u):
-    """``reconstructor(xgrid) -> {"h": ..., "u": ...}`` for sorted particles."""
+@njit(cache=True)
+def _wet_pair(h, k):
+    return h[k] > 0.0 and h[k + 1] > 0.0
+
+
+@njit(cache=True)
+def bore_windows(x, h, u):
+    """``(A, B)``: index arrays of the particles that bracket each bore (module
+    docstring), in increasing order and not overlapping."""
+    n = x.shape[0]
+    starts = np.empty(n, dtype=np.int64)
+    ends = np.empty(n, dtype=np.int64)
+    count = 0
+    k = 1
+    while k < n - 2:
+        if not (_wet_pair(h, k) and u[k + 1] < u[k]):
+            k += 1
+            continue
+        d = h[k + 1] - h[k]
+        steep = abs(d) / (x[k + 1] - x[k])
+        if not (steep >= abs(h[k] - h[k - 1]) / (x[k] - x[k - 1]) and steep > abs(h[k + 2] - h[k + 1]) / (x[k + 2] - x[k + 1])):
+            k += 1
+            continue
+        lo = k
+        hi = k
+        while lo - 1 >= 0 and _wet_pair(h, lo - 1) and (h[lo] - h[lo - 1]) * d > 0.0 \
+                and abs(h[lo] - h[lo - 1]) > WINDOW_FRACTION * abs(d):
+            lo -= 1
+        while hi + 1 < n - 1 and _wet_pair(h, hi + 1) and (h[hi + 2] - h[hi + 1]) * d > 0.0 \
+                and abs(h[hi + 2] - h[hi + 1]) > WINDOW_FRACTION * abs(d):
+            hi += 1
+        ok = hi - lo + 1 <= MAX_WINDOW and lo >= 1 and hi + 2 <= n - 1 and (count == 0 or lo >= ends[count - 1])
+        if ok:
+            ok = _wet_pair(h, lo - 1) and _wet_pair(h, hi + 1)
+        if ok:
+            outside = max(abs(h[lo] - h[lo - 1]) / (x[lo] - x[lo - 1]), abs(h[hi + 2] - h[hi + 1]) / (x[hi + 2] - x[hi + 1]))
+            jump = abs(h[hi + 1] - h[lo])
+            ok = steep >= STEEPNESS * outside and jump >= MIN_JUMP * max(h[lo], h[hi + 1])
+        if ok:
+            starts[count] = lo
+            ends[count] = hi + 1
+            count += 1
+            k = hi + 1
+        else:
+            k += 1
+    return starts[:count].copy(), ends[:count].copy()
+
+
+@njit(cache=True)
+def jump_positions(x, h, starts, ends):
+    """``x_s`` of each window: where the jump from h_A to h_B holds the mass of the
+    linear interpolant over ``[x_A, x_B]`` (module docstring)."""
+    out = np.empty(starts.shape[0])
+    for w in range(starts.shape[0]):
+        i, j = starts[w], ends[w]
+        area = 0.0
+        for k in range(i, j):
+            area += 0.5 * (x[k + 1] - x[k]) * (h[k] + h[k + 1])
+        # h_A (x_s - x_A) + h_B (x_B - x_s) = area, relative to x_A (every term O(h_A (x_B - x_A)))
+        out[w] = x[i] + (area - h[j] * (x[j] - x[i])) / (h[i] - h[j])
+    return out
+
+
+def dry_aware_linear(x, h, u, postprocess: bool = False):
+    """``reconstructor(xgrid) -> {"h": ..., "u": ...}`` for sorted particles (with
+    ``postprocess``, bores shown as jumps placed by mass conservation)."""
     x = np.array(x, dtype=float)
     h = np.array(h, dtype=float)
     u = np.array(u, dtype=float)
     n = len(x)
+    if postprocess and n >= 4:
+        starts, ends = bore_windows(x, h, u)
+        xs = jump_positions(x, h, starts, ends)
+    else:
+        starts = ends = np.zeros(0, dtype=np.int64)
+        xs = np.zeros(0)
 
     def reconstruct(xg):
         xg = np.asarray(xg, dtype=float)
@@ -31,6 +131,14 @@ def dry_aware_linear(x, h, u):
             dry |= (i >= 0) & (i < n - 1) & (h[ic] <= 0.0) & (h[ic + 1] <= 0.0)
         hg[dry] = 0.0
         ug[dry] = 0.0
+        if len(starts):
+            w = np.searchsorted(x[starts], xg, side="right") - 1
+            wc = np.maximum(w, 0)
+            inside = (w >= 0) & (xg < x[ends[wc]])
+            side = np.where(xg < xs[wc], starts[wc], ends[wc])
+            hg[inside] = h[side[inside]]
+            ug[inside] = u[side[inside]]
         return {"h": hg, "u": ug}
 
+    reconstruct.bores = xs  # the jump positions shown (for tests and plots)
     return reconstruct

@@ -63,38 +63,11 @@ def _end_slope(x0, x1, x2, f0, f1, f2):
 
 
 @njit(cache=True)
-def _three_point(xe, he, ue, hx, ux):
-    """Raw three-point slopes of h and u at every point (module docstring);
+def _ends(xe, he, ue, hx, ux):
+    """One-sided three-point slopes at the first and last point (ne >= 3);
     returns the number of linear fallbacks (u next to a dry point)."""
     ne = xe.shape[0]
     fallbacks = 0
-    if ne < 2:
-        for i in range(ne):
-            hx[i] = 0.0
-            ux[i] = 0.0
-        return ne
-    if ne == 2:
-        s = (he[1] - he[0]) / (xe[1] - xe[0])
-        v = (ue[1] - ue[0]) / (xe[1] - xe[0]) if he[0] > 0.0 and he[1] > 0.0 else 0.0
-        hx[0] = hx[1] = s
-        ux[0] = ux[1] = v
-        return 2
-    for i in range(1, ne - 1):
-        a = xe[i] - xe[i - 1]
-        b = xe[i + 1] - xe[i]
-        hx[i] = (b * (he[i] - he[i - 1]) / a + a * (he[i + 1] - he[i]) / b) / (a + b)
-        wet_l = he[i - 1] > 0.0
-        wet_r = he[i + 1] > 0.0
-        if wet_l and wet_r:
-            ux[i] = (b * (ue[i] - ue[i - 1]) / a + a * (ue[i + 1] - ue[i]) / b) / (a + b)
-        else:
-            fallbacks += 1
-            if wet_l:
-                ux[i] = (ue[i] - ue[i - 1]) / a
-            elif wet_r:
-                ux[i] = (ue[i + 1] - ue[i]) / b
-            else:
-                ux[i] = 0.0
     for i, j, k in ((0, 1, 2), (ne - 1, ne - 2, ne - 3)):
         hx[i] = _end_slope(xe[i], xe[j], xe[k], he[i], he[j], he[k])
         if he[j] > 0.0 and he[k] > 0.0:
@@ -106,20 +79,50 @@ def _three_point(xe, he, ue, hx, ux):
 
 
 @njit(cache=True)
-def slopes(xe, he, ue, fit, radius, kind, alpha, limit, hx, ux, sh, su):
-    """Fill the raw fitted slopes ``hx, ux`` and the limited ones ``sh, su`` at
-    every point of the extended arrays; returns the number of linear fallbacks."""
+def _three_point(xe, he, ue, theta, hx, ux, sh, su):
+    """Three-point slopes of h and u (raw: hx, ux; limited with theta, or not for
+    theta = 0: sh, su) at every point, in one pass carrying each gap's
+    difference quotients to the next point; returns the number of linear fallbacks."""
     ne = xe.shape[0]
-    if fit == THREE_POINT:
-        fallbacks = _three_point(xe, he, ue, hx, ux)
-    else:
-        fallbacks = gradients(xe, he, ue, 0, ne, radius, kind, alpha, hx, ux)
-    if limit == NO_LIMITER or ne < 3:
-        for i in range(ne):
-            sh[i] = hx[i]
-            su[i] = ux[i]
-        return fallbacks
-    theta = 1.0 if limit == MINMOD else 2.0
+    fallbacks = _ends(xe, he, ue, hx, ux)
+    a = xe[1] - xe[0]
+    dlh = (he[1] - he[0]) / a
+    dlu = (ue[1] - ue[0]) / a
+    for i in range(1, ne - 1):
+        b = xe[i + 1] - xe[i]
+        inv = 1.0 / b
+        drh = (he[i + 1] - he[i]) * inv
+        dru = (ue[i + 1] - ue[i]) * inv
+        wr = a / (a + b)  # f_x = (b D_l + a D_r) / (a + b) = D_l + wr (D_r - D_l)
+        fh = dlh + wr * (drh - dlh)
+        wet_l = he[i - 1] > 0.0
+        wet_r = he[i + 1] > 0.0
+        if wet_l and wet_r:
+            fu = dlu + wr * (dru - dlu)
+        else:
+            fallbacks += 1
+            fu = dlu if wet_l else (dru if wet_r else 0.0)
+        hx[i] = fh
+        ux[i] = fu
+        if theta > 0.0:
+            sh[i] = limit_slope(fh, dlh, drh, theta)
+            su[i] = limit_slope(fu, dlu, dru, theta)
+        else:
+            sh[i] = fh
+            su[i] = fu
+        a = b
+        dlh = drh
+        dlu = dru
+    for i in (0, ne - 1):
+        sh[i] = hx[i]
+        su[i] = ux[i]
+    return fallbacks
+
+
+@njit(cache=True)
+def _limit_all(xe, he, ue, theta, hx, ux, sh, su):
+    """Limited slopes ``sh, su`` from given raw slopes (unchanged at the array ends)."""
+    ne = xe.shape[0]
     sh[0] = hx[0]
     su[0] = ux[0]
     sh[ne - 1] = hx[ne - 1]
@@ -135,4 +138,32 @@ def slopes(xe, he, ue, fit, radius, kind, alpha, limit, hx, ux, sh, su):
         su[i] = limit_slope(ux[i], dlu, dru, theta)
         dlh = drh
         dlu = dru
+
+
+@njit(cache=True)
+def slopes(xe, he, ue, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su):
+    """Fill the raw fitted slopes ``hx, ux`` and the limited ones ``sh, su`` at
+    every point of the extended arrays (``theta``: of the minmod limiter; the MC
+    limiter is theta = 2, no limiter 0); returns the number of linear fallbacks."""
+    ne = xe.shape[0]
+    if limit == NO_LIMITER:
+        theta = 0.0
+    elif limit == MC:
+        theta = 2.0
+    if ne < 3:  # one pair at most: its difference quotients
+        for i in range(ne):
+            s = (he[1] - he[0]) / (xe[1] - xe[0]) if ne == 2 else 0.0
+            v = (ue[1] - ue[0]) / (xe[1] - xe[0]) if ne == 2 and he[0] > 0.0 and he[1] > 0.0 else 0.0
+            hx[i] = sh[i] = s
+            ux[i] = su[i] = v
+        return ne
+    if fit == THREE_POINT:
+        return _three_point(xe, he, ue, theta, hx, ux, sh, su)
+    fallbacks = gradients(xe, he, ue, 0, ne, radius, kind, alpha, hx, ux)
+    if theta > 0.0:
+        _limit_all(xe, he, ue, theta, hx, ux, sh, su)
+    else:
+        for i in range(ne):
+            sh[i] = hx[i]
+            su[i] = ux[i]
     return fallbacks

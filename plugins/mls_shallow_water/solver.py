@@ -58,7 +58,7 @@ INTEGRATORS = {"ssp-rk2": K.SSP_RK2, "ssp-rk3": K.SSP_RK3}
 DEPTHS = ("mass", "lecture")
 MOMENTUMS = ("pairwise", "lecture")
 RK_ARGUMENTS = ("a", "b", "left_bc", "right_bc", "g", "nu", "beta", "kappa", "fit", "radius", "kind", "alpha", "ng",
-                "limit", "pairwise", "mass_form", "scheme")  # kernels.rk_step after (x, h, u, m, dt)
+                "limit", "theta", "pairwise", "mass_form", "scheme")  # kernels.rk_step after (x, h, u, m, dt)
 FAILURES = {
     1: "non-finite particle values",
     2: "negative depth",
@@ -80,7 +80,7 @@ class MLSShallowWater(pmbench.Solver):
     stability_defaults = {"case": "dam-break-wet", "param": "viscosity", "values": [0.0, 0.1, 0.25, 0.5, 1.0, 2.0],
                           "n": [100, 200, 400]}
     parameters = {
-        "cfl": pmbench.Param(0.4, "time step dt = cfl min dx_j/(|u_j| + sqrt(g h_j)) (or the pair terms' explicit limit if smaller)"),
+        "cfl": pmbench.Param(0.9, "time step dt = cfl min dx_j/(|u_j| + sqrt(g h_j)) (or the pair terms' explicit limit if smaller)"),
         "fit": pmbench.Param("three-point", "MLS fit: three-point = the quadratic through each particle and its two "
                              "neighbours (closed form); radius = over the support radius * spacing", choices=tuple(FITS)),
         "radius": pmbench.Param(1.6, "MLS support radius in units of the local particle spacing (fit = radius)"),
@@ -95,11 +95,15 @@ class MLSShallowWater(pmbench.Solver):
                                    "1/2 = Rusanov; 0 = off"),
         "viscosity_quadratic": pmbench.Param(2.0, "quadratic (Monaghan beta/alpha) coefficient of the viscous pressure in compression"),
         "depth_diffusion": pmbench.Param(0.5, "mass (depth) flux kappa cbar dh* on the limited residual jump; 1/2 = Rusanov; 0 = off"),
-        "limiter": pmbench.Param("mc", "limiter of the MLS slopes in the interface reconstruction", choices=tuple(LIMITERS)),
+        "limiter": pmbench.Param("minmod", "limiter of the MLS slopes in the interface reconstruction: minmod(f_x, theta D_l, "
+                                 "theta D_r) with minmod: the theta below, mc: theta = 2; none", choices=tuple(LIMITERS)),
+        "theta": pmbench.Param(1.5, "theta of the minmod limiter (1 = classical minmod, 2 = monotonized central)"),
         "integrator": pmbench.Param("ssp-rk3", "time integrator", choices=tuple(INTEGRATORS)),
-        "grading": pmbench.Param(2.0, "initial spacing far from / at a jump of the data (1 = uniform particles)"),
-        "grading_rate": pmbench.Param(0.025, "growth ds/dd of the graded initial spacing with the distance d from the jump"),
+        "grading": pmbench.Param(2.5, "initial spacing far from / at a jump of the data (1 = uniform particles)"),
+        "grading_rate": pmbench.Param(0.0125, "growth ds/dd of the graded initial spacing with the distance d from the jump"),
         "split": pmbench.Param(3.0, "split a particle whose cell exceeds split * initial mean spacing; 0 = never"),
+        "postprocess": pmbench.Param(True, "show each bore as a jump placed by mass conservation (as conservative-particles' "
+                                     "Remark 18); the particles are unchanged"),
     }
 
     def supports(self, case) -> bool:
@@ -133,7 +137,7 @@ def step_arguments(case, p: dict) -> dict:
     return {"a": a, "b": b, "left_bc": _bc(case.domain.left), "right_bc": _bc(case.domain.right),
             "g": float(case.parameters["g"]), "nu": float(p["viscosity"]), "beta": float(p["viscosity_quadratic"]),
             "kappa": float(p["depth_diffusion"]), "fit": fit, "radius": radius, "kind": WEIGHTS[p["weight"]],
-            "alpha": float(p["alpha"]), "ng": 2 if fit == THREE_POINT else int(math.ceil(radius)) + 1, "limit": LIMITERS[p["limiter"]],
+            "alpha": float(p["alpha"]), "ng": 2 if fit == THREE_POINT else int(math.ceil(radius)) + 1, "limit": LIMITERS[p["limiter"]], "theta": float(p["theta"]),
             "pairwise": p["momentum"] == "pairwise", "mass_form": p["depth"] == "mass",
             "scheme": INTEGRATORS[p["integrator"]]}
 
@@ -218,5 +222,5 @@ def run(case, n: int, p: dict) -> pmbench.Result:
         "particles": float(len(x)),
     }
     return pmbench.Result(t=t, x=x, fields=fields, steps=steps, events=events, history=history,
-                          mass=m, volume=lengths, reconstructor=dry_aware_linear(x, h, u),
+                          mass=m, volume=lengths, reconstructor=dry_aware_linear(x, h, u, bool(p["postprocess"])),
                           diagnostics=diagnostics)
