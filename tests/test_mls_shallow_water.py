@@ -268,9 +268,11 @@ def test_time_step_over_the_limit_fails_cleanly():
     at most c sqrt(max sin^2(theta) (3/2 - cos(theta)/2))/dx = 1.24 c/dx; SSP-RK3
     is stable on the imaginary axis up to sqrt(3), so the limit is cfl ~ 1.4:
     cfl = 1 is inside, cfl = 3 outside; the unstable run must end as a failed
-    result with the reason and time (not an exception, not NaN in an ok row)."""
+    result with the reason and time (not an exception, not NaN in an ok row).
+    (SSP-RK2, the default, is not stable on the imaginary axis at all: it
+    needs the dissipation, so this test is run with RK3.)"""
     case = water("hump", (-10.0, 10.0), "outflow", {"kind": "expression", "h": "1 + 0.2*exp(-x*x)", "u": "0"}, 8.0)
-    lecture = {"viscosity": 0.0, "depth_diffusion": 0.0}
+    lecture = {"viscosity": 0.0, "depth_diffusion": 0.0, "integrator": "ssp-rk3"}
     assert pmbench.solve(case, SOLVER, 200, cfl=1.0, **lecture).ok
     res = pmbench.solve(case, SOLVER, 200, cfl=3.0, **lecture)
     assert not res.ok and "t = " in res.reason

@@ -80,7 +80,7 @@ class MLSShallowWater(pmbench.Solver):
     stability_defaults = {"case": "dam-break-wet", "param": "viscosity", "values": [0.0, 0.1, 0.25, 0.5, 1.0, 2.0],
                           "n": [100, 200, 400]}
     parameters = {
-        "cfl": pmbench.Param(0.9, "time step dt = cfl min dx_j/(|u_j| + sqrt(g h_j)) (or the pair terms' explicit limit if smaller)"),
+        "cfl": pmbench.Param(0.8, "time step dt = cfl min dx_j/(|u_j| + sqrt(g h_j)) (or the pair terms' explicit limit if smaller)"),
         "fit": pmbench.Param("three-point", "MLS fit: three-point = the quadratic through each particle and its two "
                              "neighbours (closed form); radius = over the support radius * spacing", choices=tuple(FITS)),
         "radius": pmbench.Param(1.6, "MLS support radius in units of the local particle spacing (fit = radius)"),
@@ -98,7 +98,7 @@ class MLSShallowWater(pmbench.Solver):
         "limiter": pmbench.Param("minmod", "limiter of the MLS slopes in the interface reconstruction: minmod(f_x, theta D_l, "
                                  "theta D_r) with minmod: the theta below, mc: theta = 2; none", choices=tuple(LIMITERS)),
         "theta": pmbench.Param(1.5, "theta of the minmod limiter (1 = classical minmod, 2 = monotonized central)"),
-        "integrator": pmbench.Param("ssp-rk3", "time integrator", choices=tuple(INTEGRATORS)),
+        "integrator": pmbench.Param("ssp-rk2", "time integrator", choices=tuple(INTEGRATORS)),
         "grading": pmbench.Param(2.5, "initial spacing far from / at a jump of the data (1 = uniform particles)"),
         "grading_rate": pmbench.Param(0.0125, "growth ds/dd of the graded initial spacing with the distance d from the jump"),
         "split": pmbench.Param(3.0, "split a particle whose cell exceeds split * initial mean spacing; 0 = never"),
