@@ -25,58 +25,89 @@ of the tests) and fixes what the lecture form cannot: with a
 non-conservative depth or pressure force, a bore smeared over a few
 particles does not satisfy the jump conditions, and its speed depends on the
 dissipation (sw-two-shocks lost 0.27% of its mass, its bores lagged by 1% and
-L1 stalled at 0.034 at n = 800; now 0.0083, order 1.1).
+L1 stalled at 0.034 at n = 800; now first order).
+
+Fits (:mod:`.slopes`). The default ``fit = "three-point"`` is the quadratic
+least-squares fit over each particle and its two neighbours in the sorted
+order, in closed form: the MLS fit of radius 1.6 holds just those three
+points on smoothly graded particles, and a parabola through three points
+needs no weights, search or solve (``fit = "radius"`` keeps the general fit).
 
 Dissipation (:mod:`.pairs`). The lecture's equations alone have none: at a
 bore the particles oscillate until two of them collide (the ``inviscid``
 variant of ``dam-break-wet`` shows it). Each pair of neighbours exchanges a
 viscous pressure ``Pi`` (``viscosity``) and a mass flux ``F``
-(``depth_diffusion``) proportional to the residual jumps of its MC-limited
-interface reconstruction; the defaults ``1/2, 1/2`` are the Rusanov (local
-Lax-Friedrichs) dissipation of the Lagrangian system, and the residual jumps
-vanish like dx^3 in smooth monotone flow.
+(``depth_diffusion``) proportional to the residual jumps of its limited
+interface reconstruction (generalized minmod, ``theta = 1.5``); the defaults
+``1/2, 1/2`` are the Rusanov (local Lax-Friedrichs) dissipation of the
+Lagrangian system, and the residual jumps vanish like dx^3 in smooth
+monotone flow.
 
 Start-up (:mod:`.initial`). A jump sampled on particles is the start of a
 fan that is only a few particles wide for a while; the error made then is
-carried to the end. The particles are therefore graded towards the jumps
-of the initial data (``grading = 2``: half the spacing at the jump), n
-unchanged. What each change gives on ``dam-break-wet`` at n = 800 (L1(h);
-finite-volume baseline 0.0039):
+carried to the end (on the wet dam break L1 does not change from t = 0.05
+to t = 2). The particles are therefore graded towards the jumps of the
+initial data (``grading = 2.5``: the spacing at the jump 1/2.5 of the far
+one, growing at ``grading_rate = 0.0125`` per unit distance), n unchanged.
 
-========================================  ======  =====  =============================
-form                                      L1(h)   steps  notes
-========================================  ======  =====  =============================
-lecture (old default)                     0.0181  1601   fan 0.0113, bore 0.0068
-conservative, uniform particles           0.0101  1066   fan 0.0064, bore 0.0037
-conservative, graded R = 2 (default)      0.0077  2041   fan 0.0040, bore 0.0037
-conservative, graded R = 8, rate 0.05     0.0065  7632   fan 0.0027, bore 0.0038
-========================================  ======  =====  =============================
+Bores (:mod:`.reconstruct`). A bore is captured in two to three gaps, as by
+the finite-volume baseline; drawn linearly between the particles that
+costs ``|[h]| x 1.5`` gaps of L1. The solver's field (``postprocess``, the
+counterpart of conservative-particles' Remark 18) shows it as a jump placed
+by mass conservation; the particles are not changed.
 
-Grading costs time steps: the step follows the finest spacing, which stays
-in the plateaus (R = 4: 0.0065 in 3901 steps). It is a gain in accuracy per
-particle, which is what the issue's bound measures, not per unit of work:
-uniform particles at n = 1131 reach 0.0071 with the work (particle-steps) of
-R = 2 at n = 800. The default takes the bound with a 23% margin at 1.9 times
-the steps of uniform particles (1.3 times those of the old default); a
-multirate step or merging the fine particles once they are in a plateau would
-remove the cost, and neither is implemented.
+Cost (:mod:`.advance`, :func:`.kernels.time_step`). A step is one numba call
+(step size, SSP-RK2: two right-hand sides, checks, management); the step is
+``cfl s / w`` with the Galilean-invariant speed ``c + |du|`` of Lagrangian
+particles and the larger of the two dissipation rates (cfl 0.8; SSP-RK2 is
+stable to 1.0 with the Rusanov dissipation). What each change gives on
+``dam-break-wet`` at n = 800 (L1(h); CPU time of the solve, medians of five
+alternating runs on the 2-core development machine; fv-reference: 0.0039 in
+289 steps, 10 ms):
 
-What did not help: the radius, weights and constants of the dissipation and
-the time step (all within 2% of the above; the MC limiter does help: 0.0113
-without it on uniform particles), a non-conservative pressure form
-``-(p_x)/h``, the mass form with the lecture's momentum (0.017-0.021: the bore
-speed then depends on the dissipation), equal-mass particles (spacing ~ 1/h:
-0.0114, a finer fan but a coarser bore), and the literal mass form without
-an exchange term (0.24: with three-point fits, depths from
-``m_j / ((x_{j+1} - x_{j-1})/2)`` split the particles into two decoupled
-sublattices, even and odd; the mass exchange couples them).
+==================================================  ======  =====  ======
+form                                                L1(h)   steps  CPU ms
+==================================================  ======  =====  ======
+lecture (first default, cfl 0.4)                    0.0181  1601
+conservative, uniform particles (cfl 0.4, MC)       0.0101  1066
+conservative, graded R = 2 (second default)         0.0077  2041    740
++ step limit c + abs(du), larger rate; one call     0.0077  1537    414
++ three-point fits in closed form                   0.0077  1515    103
++ cfl 0.9                                           0.0077   639     46
++ bores shown as jumps placed by mass               0.0053   639     50
++ limiter minmod theta = 1.5 (was MC, theta = 2)    0.0050   640     51
++ grading R = 2.5, rate 0.0125 (was 2, 0.025)       0.0042   778     57
++ SSP-RK2, cfl 0.8 (default)                        0.0036   879     50
+default, linear field (postprocess = false)         0.0069   879     50
+default, uniform particles                          0.0066   538     34
+==================================================  ======  =====  ======
+
+The cost per particle-step went from 450 ns to about 70 ns (the old fits
+were three quarters of it); the bore post-processing is most of the L1
+gain, the limiter, the grading and RK2's damping of the overshoot behind
+the bore the rest. Per unit of work (L1 x sqrt(steps) at equal n) R = 2 to 3
+are within 10% of each other; R = 2.5, rate 0.0125 is the least sensitive to
+where the particles sit at the bore at t_end (over n = 770..830 its L1
+scaled to n = 800 stays within 1%, R = 2 at rate 0.025 within 10%). More
+viscosity (nu = 0.75-1) lowers L1 by 5-10% but its step limit takes 1.5-2
+times the steps; stronger grading (R = 3-4) is better per particle, not per
+unit of work; cfl 1.0-1.2 runs as accurately but leaves no margin to the
+linear bound. Before this, what had not helped: the radius, weights and
+constants of the dissipation and the time step (within 2%), a
+non-conservative pressure form ``-(p_x)/h``, the mass form with the lecture's
+momentum (0.017-0.021: the bore speed then depends on the dissipation),
+equal-mass particles (spacing ~ 1/h: 0.0114, a finer fan but a coarser
+bore), and the literal mass form without an exchange term (0.24: with
+three-point fits, depths from ``m_j / ((x_{j+1} - x_{j-1})/2)`` split the
+particles into two decoupled sublattices, even and odd; the mass exchange
+couples them).
 
 Mass, reported two ways. ``history["mass"]`` is the integral of the
 reconstruction ``int h dx`` (the harness's ``drift_mass`` is its drift, net
 boundary inflow subtracted); the diagnostics add ``drift_mass_particles``
 (``sum m_j``) and ``mass_inconsistency`` (``sum |h_j dx_j - m_j| / sum m_j``).
 In the mass form both drifts are round-off (the cells tile the domain away
-from dry fronts); in the lecture form the integral drifts by O(dx) and the
+from dry fronts; the bore post-processing keeps the integral); in the lecture form the integral drifts by O(dx) and the
 particle masses follow the inflow only up to whole particles.
 
 Dry bed. Particles that are dry at t = 0 carry no mass and are dropped;

@@ -18,13 +18,13 @@ spacing S, which is fixed by the total count n. In the growing part the number
 of particles across a fan whose ends move at fixed multiples of d is
 ``~ln(ratio of the ends)/rate``, independent of its age, so the fan is
 resolved from its start; the graded zone, ``(1 - 1/R)/rate`` spacings wide,
-holds ``(ln R - 1 + 1/R)/rate`` extra particles per side (7.7 for the default
-R = 2, rate = 0.025) whatever n, so S approaches the uniform spacing as n
-grows. The fine particles end up in the plateaus behind the waves
-(Lagrangian: they stay with the water that started near the jump), where
-the solution is constant, and the time step stays that of the finest
-spacing (about R times more steps; see the package docstring for the
-trade-off).
+holds ``(ln R - 1 + 1/R)/rate`` extra particles per side (25 for the default
+R = 2.5, rate = 0.0125, over 48 far spacings) whatever n, so S approaches
+the uniform spacing as n grows. The fine particles end up in the plateaus
+behind the waves (Lagrangian: they stay with the water that started near
+the jump), where the solution is constant, and the time step stays that of
+the finest spacing (R = 2.5: 1.6 times the steps of uniform particles on
+the wet dam break; see the package docstring for the trade-off).
 
 Masses. The lecture form (``depth = "lecture"``) gives each particle
 ``m_j = h_j dx_j`` (dx_j its cell). The mass form (``depth = "mass"``) needs

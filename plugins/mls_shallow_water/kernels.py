@@ -1,11 +1,11 @@
 """The numba kernels of one time step: ghosts, right-hand side, Runge-Kutta, step size, checks.
 
 Particles sorted by x carry ``x_j``, ``u_j``, a depth ``h_j`` and a mass ``m_j``.
-With ``u_x``, ``h_x`` from the moving-least-squares fits (:mod:`.mls`) over the
+With ``u_x``, ``h_x`` from the moving-least-squares fits (:mod:`.slopes`) over the
 particles and the ghosts beyond the ends, and the pair quantities of
-:mod:`.pairs` (interface pressure ``p*``, viscous pressure ``Pi``, mass flux
-``F`` towards the left particle of each pair, all from MC-limited interface
-reconstructions):
+:func:`.pairs.pair_force` (interface pressure ``p*``, viscous pressure ``Pi``,
+mass flux ``F`` towards the left particle of each pair, all from limited
+interface reconstructions):
 
     dx_j/dt = u_j,
 
@@ -41,15 +41,15 @@ velocity (parameter ``momentum``)
 With ``depth = "mass"`` and ``momentum = "pairwise"`` the scheme is exactly
 conservative in mass and momentum (a Lagrangian finite-volume-like scheme
 whose reconstruction is the MLS fit). On the wet dam break at n = 800 on
-uniform particles it has L1(h) = 0.0101, against 0.0181 for the lecture form
-with its best dissipation (nu = 2, kappa = 0.1, unlimited; with the Rusanov
-values 1/2, 1/2 of the default it gives 0.035, its bore lagging), and it makes
-``sw-two-shocks`` converge (default: 0.0083 at n = 800, order 1.1, against
-0.034 and order ~0.5). Conserving only the mass is not enough: the mass form
+uniform particles it had L1(h) = 0.0101 (MC limiter, linear field), against
+0.0181 for the lecture form with its best dissipation (nu = 2, kappa = 0.1,
+unlimited; with the Rusanov values 1/2, 1/2 of the default it gives 0.035,
+its bore lagging), and it makes ``sw-two-shocks`` converge (0.0083 at
+n = 800, order 1.1, against 0.034 and order ~0.5). Conserving only the mass is not enough: the mass form
 with the lecture momentum gives 0.017-0.021, and a mass exchange that does not
 carry its momentum 0.012 at best.
 
-Ghosts (``NG`` at each end, rebuilt at every stage):
+Ghosts (``ng`` at each end, rebuilt at every stage: 2 for the three-point fits):
 
 * outflow: at ``x_end -+ k gap_end`` (the end gap), carrying the end
   particle's state (zero gradient: the far-field state while no wave has
@@ -60,7 +60,9 @@ Ghosts (``NG`` at each end, rebuilt at every stage):
   one-sided, and the node's velocity is not used in the fits of u.
 
 The pairs (ghost, end particle) carry the boundary pressure and dissipation;
-in the mass form they exchange no mass (the boundary flux does that).
+in the mass form they exchange no mass (the boundary flux does that). The
+pair loop (:func:`_pair_rates`) accumulates ``m du/dt`` and divides once per
+particle at the end of :func:`rhs`.
 """
 
 from __future__ import annotations

@@ -38,7 +38,9 @@ children's and their neighbours' cells change with the new positions, so
 their masses are then re-shared over each block of changed particles to
 give the intended depths (:func:`_remap_masses`; block mass and momentum
 exact). This keeps a dry front resolved where the fan stretches the particles
-apart.
+apart. (The children's slopes come from the radius MLS fit of :mod:`.mls`,
+whatever ``fit`` the steps use: a split is rare, and the values are limited
+to lie between the neighbours anyway.)
 """
 
 from __future__ import annotations

@@ -1,5 +1,8 @@
 """Moving least squares: derivatives of particle data by a local weighted quadratic fit.
 
+(The solver's steps use this general fit with ``fit = "radius"``; by default
+they use its three-point case in closed form, :mod:`.slopes`.)
+
 At a particle ``x0`` with support radius ``R`` the fit is
 
     q(xi) = C + B xi + A xi^2,   xi = (x - x0) / R   (centred, scaled coordinates),

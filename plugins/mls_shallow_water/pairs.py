@@ -2,13 +2,17 @@
 
 For the pair (j, j+1) with gap ``d = x_{j+1} - x_j``, the depth and velocity
 are reconstructed at the interface from each side with the MLS slopes
-(:mod:`.slopes`), limited (``limiter``: ``none``; ``minmod``; ``mc``, the
-monotonized central limiter, the default)::
+(:mod:`.slopes`), limited (``limiter``: ``none``; ``minmod``, the default, with
+``theta``; ``mc``, the monotonized central limiter)::
 
     h_L = h_j + sigma_j d/2,      h_R = h_{j+1} - sigma_{j+1} d/2     (likewise u),
 
 ``sigma_j = minmod(f_x, theta Dl, theta Dr)`` with the one-sided difference
-quotients ``Dl, Dr`` and theta = 1 (minmod) or 2 (mc). The limiter leaves the
+quotients ``Dl, Dr`` and theta = 1.5 (default; 1 the classical minmod, 2 mc:
+on the wet dam break at n = 800, graded R = 2 with RK3, theta = 1.5 gives 4%
+less L1 than mc, 11% less averaged over n = 770..830, and theta = 1 40% more;
+it also helps sw-two-shocks and sw-two-rarefactions, and costs the dry dam
+break 3%). The limiter leaves the
 MLS slope alone where the data are monotone and not too steep and sets it to
 zero at extrema and at grid-scale jumps, so that a bore is seen as a jump
 (without it, the MLS slopes follow the bore's few-particle profile, the

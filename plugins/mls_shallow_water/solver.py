@@ -1,23 +1,26 @@
 """Orchestration of the MLS shallow-water particle method: the time loop in Python,
-one numba kernel call per step and per management operation.
+one numba call per step (:func:`.advance.advance`).
 
-Each step: ``dt = cfl min_j dx_j / (|u_j| + sqrt(g h_j))``, or the explicit
-limit of the dissipative pair terms where that is smaller
-(:func:`.kernels.time_step`), one SSP Runge-Kutta step (:func:`.kernels.rk_step`),
-the admissibility check, then the open-end management (mass form: merges of
-particles that left into their neighbour and splits of the grown end cell;
-lecture form: drops and inflow insertions) and splits of stretched particles
-(:mod:`.management`), and the totals for the history. A run ends as
-``failed`` with the reason and the time reached on non-finite values, a
-negative depth, particles out of order (crossed), a particle through a wall,
-a time step collapsing below ``DT_COLLAPSE`` of the first one (particles
-closing in), or fewer than three wet particles.
+Each step: ``dt = cfl min_j s_j / w_j`` (:func:`.kernels.time_step`: the
+Galilean-invariant speed ``c + |du|`` of the particles, or the pair terms'
+explicit limit where that is larger), one SSP Runge-Kutta step
+(:func:`.kernels.rk_step`), the admissibility check, then the open-end
+management (mass form: merges of particles that left into their neighbour
+and splits of the grown end cell; lecture form: drops and inflow insertions)
+and splits of stretched particles (:mod:`.management`); the loop adds the
+totals for the history. A run ends as ``failed`` with the reason and the
+time reached on non-finite values, a negative depth, particles out of order
+(crossed), a particle through a wall, a time step collapsing below
+``DT_COLLAPSE`` of the first one (particles closing in), or fewer than three
+wet particles.
 
 History and diagnostics (mass is reported two ways, see the package docstring):
 
 * ``history["mass"]``, ``history["momentum"]``: ``int h dx`` and ``int h u dx``
-  over [a, b] of the solver's reconstruction (what the harness's ``drift_mass``
-  and ``drift_momentum`` measure); ``inflow_mass``: in the mass form the
+  over [a, b] of the linear field between the particles (what the harness's
+  ``drift_mass`` and ``drift_momentum`` measure; the solver's reconstruction
+  is that field with the bores post-processed, which keeps ``int h dx`` and
+  changes ``int h u dx`` by O(|[h]| |[u]| gap) per bore); ``inflow_mass``: in the mass form the
   boundary mass flux integrated with the Runge-Kutta weights (exactly what
   the end particles took in), in the lecture form the trapezoidal time
   integral of the end particles' fluxes; ``inflow_momentum``: the
@@ -75,12 +78,13 @@ class MLSShallowWater(pmbench.Solver):
     equations = ("shallow_water",)
     warmup_n = 40
     # where it breaks: the bore of the wet dam break against the amount of dissipation
-    # (cfl is not the interesting axis: with viscosity on, the pair terms' explicit limit
-    # caps the step once cfl exceeds about 0.5)
+    # (cfl is the less telling axis: the linearised bound is c dt / s = 1 for SSP-RK2
+    # with the default dissipation, and up to cfl ~1.2 the runs stay equally accurate)
     stability_defaults = {"case": "dam-break-wet", "param": "viscosity", "values": [0.0, 0.1, 0.25, 0.5, 1.0, 2.0],
                           "n": [100, 200, 400]}
     parameters = {
-        "cfl": pmbench.Param(0.8, "time step dt = cfl min dx_j/(|u_j| + sqrt(g h_j)) (or the pair terms' explicit limit if smaller)"),
+        "cfl": pmbench.Param(0.8, "time step dt = cfl min s_j / max(c_j + |du_j|, 2 nu (c_j + 2 beta |du_j|), 2 kappa c_j) "
+                             "(s_j the smaller gap; |u_j| + c_j at the end particles)"),
         "fit": pmbench.Param("three-point", "MLS fit: three-point = the quadratic through each particle and its two "
                              "neighbours (closed form); radius = over the support radius * spacing", choices=tuple(FITS)),
         "radius": pmbench.Param(1.6, "MLS support radius in units of the local particle spacing (fit = radius)"),
@@ -98,7 +102,8 @@ class MLSShallowWater(pmbench.Solver):
         "limiter": pmbench.Param("minmod", "limiter of the MLS slopes in the interface reconstruction: minmod(f_x, theta D_l, "
                                  "theta D_r) with minmod: the theta below, mc: theta = 2; none", choices=tuple(LIMITERS)),
         "theta": pmbench.Param(1.5, "theta of the minmod limiter (1 = classical minmod, 2 = monotonized central)"),
-        "integrator": pmbench.Param("ssp-rk2", "time integrator", choices=tuple(INTEGRATORS)),
+        "integrator": pmbench.Param("ssp-rk2", "time integrator (SSP-RK2 needs the dissipation to be stable; SSP-RK3 "
+                                    "is stable without it up to cfl ~1.4)", choices=tuple(INTEGRATORS)),
         "grading": pmbench.Param(2.5, "initial spacing far from / at a jump of the data (1 = uniform particles)"),
         "grading_rate": pmbench.Param(0.0125, "growth ds/dd of the graded initial spacing with the distance d from the jump"),
         "split": pmbench.Param(3.0, "split a particle whose cell exceeds split * initial mean spacing; 0 = never"),
