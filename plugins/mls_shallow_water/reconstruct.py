@@ -49,6 +49,12 @@ def _wet_pair(h, k):
 
 
 @njit(cache=True)
+def _steepness(x, h, k):
+    """``|h_{k+1} - h_k| / (x_{k+1} - x_k)`` of the pair k."""
+    return abs(h[k + 1] - h[k]) / (x[k + 1] - x[k])
+
+
+@njit(cache=True)
 def bore_windows(x, h, u):
     """``(A, B)``: index arrays of the particles that bracket each bore (module
     docstring), in increasing order and not overlapping."""
@@ -62,8 +68,8 @@ def bore_windows(x, h, u):
             k += 1
             continue
         d = h[k + 1] - h[k]
-        steep = abs(d) / (x[k + 1] - x[k])
-        if not (steep >= abs(h[k] - h[k - 1]) / (x[k] - x[k - 1]) and steep > abs(h[k + 2] - h[k + 1]) / (x[k + 2] - x[k + 1])):
+        steep = _steepness(x, h, k)
+        if not (steep >= _steepness(x, h, k - 1) and steep > _steepness(x, h, k + 1)):
             k += 1
             continue
         lo = k
@@ -78,7 +84,7 @@ def bore_windows(x, h, u):
         if ok:
             ok = _wet_pair(h, lo - 1) and _wet_pair(h, hi + 1)
         if ok:
-            outside = max(abs(h[lo] - h[lo - 1]) / (x[lo] - x[lo - 1]), abs(h[hi + 2] - h[hi + 1]) / (x[hi + 2] - x[hi + 1]))
+            outside = max(_steepness(x, h, lo - 1), _steepness(x, h, hi + 1))
             jump = abs(h[hi + 1] - h[lo])
             ok = steep >= STEEPNESS * outside and jump >= MIN_JUMP * max(h[lo], h[hi + 1])
         if ok:

@@ -142,7 +142,8 @@ def step_arguments(case, p: dict) -> dict:
     return {"a": a, "b": b, "left_bc": _bc(case.domain.left), "right_bc": _bc(case.domain.right),
             "g": float(case.parameters["g"]), "nu": float(p["viscosity"]), "beta": float(p["viscosity_quadratic"]),
             "kappa": float(p["depth_diffusion"]), "fit": fit, "radius": radius, "kind": WEIGHTS[p["weight"]],
-            "alpha": float(p["alpha"]), "ng": 2 if fit == THREE_POINT else int(math.ceil(radius)) + 1, "limit": LIMITERS[p["limiter"]], "theta": float(p["theta"]),
+            "alpha": float(p["alpha"]), "ng": 2 if fit == THREE_POINT else int(math.ceil(radius)) + 1,
+            "limit": LIMITERS[p["limiter"]], "theta": float(p["theta"]),
             "pairwise": p["momentum"] == "pairwise", "mass_form": p["depth"] == "mass",
             "scheme": INTEGRATORS[p["integrator"]]}
 
