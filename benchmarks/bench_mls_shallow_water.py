@@ -2,8 +2,12 @@
 
 * one whole time step (:func:`.advance.advance`: step size, one SSP-RK3 step
   of three right-hand sides, checks, open ends, splits) on the dam-break-wet
-  particles at n = 10^3, 10^4 and, when benchmarking, 10^5: the per-step cost
-  should grow like n (neighbours by sorted order, fits in closed form);
+  particles at n = 10^3, 10^4 and, when benchmarking, 10^5: the work per step
+  is O(n) (neighbours by sorted order, fits in closed form), the time grows
+  like n while the arrays fit in the caches and faster beyond (a step writes
+  about 30 temporaries of length n: ~45 ns per particle-step at 10^4, ~125
+  at 10^5 on the 2-core development machine, the same +80 ns the old fits
+  had under their 345);
 * the whole dam-break-wet solve at n = 800 and 1600 (and 3200 when
   benchmarking), with its L1(h).
 
