@@ -26,9 +26,11 @@ radius fit does), with no wet neighbour a zero slope.
 
 Limiter (``limiter``): the interface reconstruction uses
 ``sigma_i = minmod(f_x, theta D_l, theta D_r)`` (``none``: ``f_x``; ``minmod``:
-theta = 1; ``mc``, the monotonized central limiter: theta = 2), unchanged at
-the ends of the array: it keeps the fit where the data are monotone and not
-too steep and sets it to zero at extrema and grid-scale jumps.
+the generalized minmod limiter with ``theta`` (default 1.5; 1 is the classical
+minmod, and theta in [1, 2] keeps it TVD); ``mc``, the monotonized central
+limiter: theta = 2), unchanged at the ends of the array: it keeps the fit
+where the data are monotone and not too steep and sets it to zero at extrema
+and grid-scale jumps.
 """
 
 from __future__ import annotations
@@ -79,9 +81,9 @@ def _ends(xe, he, ue, hx, ux):
 
 
 @njit(cache=True)
-def _three_point(xe, he, ue, theta, hx, ux, sh, su):
-    """Three-point slopes of h and u (raw: hx, ux; limited with theta, or not for
-    theta = 0: sh, su) at every point, in one pass carrying each gap's
+def _three_point(xe, he, ue, limited, theta, hx, ux, sh, su):
+    """Three-point slopes of h and u (raw: hx, ux; with ``limited`` limited with
+    theta, else copied: sh, su) at every point, in one pass carrying each gap's
     difference quotients to the next point; returns the number of linear fallbacks."""
     ne = xe.shape[0]
     fallbacks = _ends(xe, he, ue, hx, ux)
@@ -104,7 +106,7 @@ def _three_point(xe, he, ue, theta, hx, ux, sh, su):
             fu = dlu if wet_l else (dru if wet_r else 0.0)
         hx[i] = fh
         ux[i] = fu
-        if theta > 0.0:
+        if limited:
             sh[i] = limit_slope(fh, dlh, drh, theta)
             su[i] = limit_slope(fu, dlu, dru, theta)
         else:
@@ -144,11 +146,10 @@ def _limit_all(xe, he, ue, theta, hx, ux, sh, su):
 def slopes(xe, he, ue, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su):
     """Fill the raw fitted slopes ``hx, ux`` and the limited ones ``sh, su`` at
     every point of the extended arrays (``theta``: of the minmod limiter; the MC
-    limiter is theta = 2, no limiter 0); returns the number of linear fallbacks."""
+    limiter is theta = 2); returns the number of linear fallbacks."""
     ne = xe.shape[0]
-    if limit == NO_LIMITER:
-        theta = 0.0
-    elif limit == MC:
+    limited = limit != NO_LIMITER
+    if limit == MC:
         theta = 2.0
     if ne < 3:  # one pair at most: its difference quotients
         for i in range(ne):
@@ -158,9 +159,9 @@ def slopes(xe, he, ue, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su):
             ux[i] = su[i] = v
         return ne
     if fit == THREE_POINT:
-        return _three_point(xe, he, ue, theta, hx, ux, sh, su)
+        return _three_point(xe, he, ue, limited, theta, hx, ux, sh, su)
     fallbacks = gradients(xe, he, ue, 0, ne, radius, kind, alpha, hx, ux)
-    if theta > 0.0:
+    if limited:
         _limit_all(xe, he, ue, theta, hx, ux, sh, su)
     else:
         for i in range(ne):
