@@ -38,7 +38,9 @@ children's and their neighbours' cells change with the new positions, so
 their masses are then re-shared over each block of changed particles to
 give the intended depths (:func:`_remap_masses`; block mass and momentum
 exact). This keeps a dry front resolved where the fan stretches the particles
-apart.
+apart. (The children's slopes come from the radius MLS fit of :mod:`.mls`,
+whatever ``fit`` the steps use: a split is rare, and the values are limited
+to lie between the neighbours anyway.)
 """
 
 from __future__ import annotations
@@ -114,6 +116,8 @@ def merge_outside(x, h, u, m, a, b, left_bc, right_bc):
     is kept); one whose inner neighbour is a front node is removed with its
     mass. Returns the arrays, the count merged or removed and the mass removed."""
     n = x.shape[0]
+    if n == 0 or not ((left_bc == OUTFLOW and x[0] < a) or (right_bc == OUTFLOW and x[n - 1] > b)):
+        return x, h, u, m, 0, 0.0  # sorted: only an end particle can have left
     lo = 0
     hi = n - 1
     mm = m.copy()
@@ -201,6 +205,11 @@ def split_long(x, h, u, m, a, b, left_bc, right_bc, max_length, radius, kind, al
     insertion); returns the arrays and the count split."""
     n = x.shape[0]
     if max_length <= 0.0 or n < 3:
+        return x, h, u, m, 0
+    widest = 0.0  # a cell is never longer than x_{j+1} - x_{j-1}: skip the lengths when none can be too long
+    for j in range(1, n - 1):
+        widest = max(widest, x[j + 1] - x[j - 1])
+    if widest <= max_length:
         return x, h, u, m, 0
     lengths = cell_lengths(x, h, a, b)
     mark = np.zeros(n, dtype=np.bool_)
