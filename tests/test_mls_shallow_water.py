@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import pmbench
-from pmbench.exact import exact_solution
+from pmbench.exact_solutions import exact_solution
 from pmbench_plugins.mls_shallow_water import kernels as K
 from pmbench_plugins.mls_shallow_water.front import front_distance, place_fronts
 from pmbench_plugins.mls_shallow_water.initial import cell_centres
