@@ -20,7 +20,9 @@ Conservation: ``drift_<total> = (Q(t) - Q(0) - inflow(0, t)) / scale`` with Q
 from the solver's ``history`` when it has the column (else from its
 reconstruction at t and the exact initial integral), inflow from the
 history's ``inflow_<total>`` or else from the exact boundary fluxes, and
-``scale = int scale_density(U0) dx`` (:mod:`pmbench.models.base`).
+``scale = int scale_density(U0) dx`` (:mod:`pmbench.models.base`). A total
+that a source changes (momentum over a sloping bottom) is measured net of the
+solver's own ``source_<total>`` history column, and not at all without it.
 
 Order: the least-squares slope of ``log error`` against ``log n`` (negated),
 and the last pairwise order ``log(e_{k-1}/e_k) / log(n_k/n_{k-1})``.
@@ -198,8 +200,19 @@ def drift_history(case, result, sol=None) -> pd.DataFrame:
                 except ExactNotAvailable:
                     inflow = False
             inf = inflow[k].to_numpy() if inflow is not False else np.full(len(times), NAN)
+        if f"source_{k}" in hist:  # a source term (the bottom slope's force), as the solver integrated it
+            inf = inf + hist[f"source_{k}"].to_numpy(dtype=float)
+        elif k in unsourced(case):
+            continue  # not conserved, and the solver did not account for the source
         out[f"drift_{k}"] = (q - q[0] - (inf - inf[0])) / scales[k]
     return pd.DataFrame(out)
+
+
+def unsourced(case) -> tuple[str, ...]:
+    """Totals that a source term changes in this case (momentum over a sloping bottom)."""
+    if case.equations == "shallow_water" and not case.system.flat(case.parameters):
+        return ("momentum",)
+    return ()
 
 
 def conservation_drift(case, result, sol=None) -> dict:
@@ -208,7 +221,7 @@ def conservation_drift(case, result, sol=None) -> dict:
     out = {}
     dh = drift_history(case, result, sol)
     have = set(dh.columns) if len(dh) else set()
-    missing = [k for k in totals if f"drift_{k}" not in have]
+    missing = [k for k in totals if f"drift_{k}" not in have and k not in unsourced(case)]
     for k in totals:
         if f"drift_{k}" in have:
             out[f"drift_{k}"] = float(dh[f"drift_{k}"].iloc[-1])

@@ -223,6 +223,13 @@ def _parameters(v: _Validator, system: EquationSystem, t: Mapping, domain: Domai
             out["velocity_dx"] = _expression(v, out["velocity_dx"], "[parameters].velocity_dx")
         else:
             out["velocity_dx"] = out["velocity"].derivative()
+    if system.name == "shallow_water":
+        out["bottom"] = _expression(v, out["bottom"], "[parameters].bottom")
+        grid = np.linspace(domain.x[0], domain.x[1], 2001)
+        b = out["bottom"](grid)
+        if not np.all(np.isfinite(b)) or np.max(np.abs(b)) >= LARGEST:
+            v.fail("[parameters].bottom", "finite on the domain", out["bottom"].source)
+        out["bottom_dx"] = out["bottom"].derivative()
     return out
 
 

@@ -13,8 +13,11 @@
   waves do not meet; a reflective wall is the mirror-image Riemann problem;
 * Euler with constant velocity and pressure (smooth data, or any data on a
   periodic domain, where contacts travel round it): advection;
+* shallow water over a sloping bottom: the lake at rest (:mod:`.lake`) when
+  the water is at rest with a level surface;
 * a case's ``[exact]`` table names an analytic solution (:mod:`.named`: the
-  planar Sedov blast), its ``reference`` a stored run (:mod:`.reference`).
+  planar Sedov blast, Thacker's bowl), its ``reference`` a stored run
+  (:mod:`.reference`).
 
 Anything else raises :class:`ExactNotAvailable` with the reason.
 
@@ -260,6 +263,8 @@ def _build(case) -> ExactSolution:
         return _continuity_solution(case)
     if eq == "scalar":
         return _scalar_solution(case)
+    if eq == "shallow_water" and not case.system.flat(case.parameters):
+        return _lake_at_rest(case)
     if eq == "euler":
         carried = _constant_velocity_and_pressure(case)
         if carried is not None and (case.domain.periodic or case.initial.kind == "expression"):
@@ -267,6 +272,47 @@ def _build(case) -> ExactSolution:
     if case.initial.kind == "expression":
         raise ExactNotAvailable(f"no exact solution for {eq} with this smooth initial data")
     return _piecewise_constant_solution(case)
+
+
+def _bottom_kinks(case, samples: int = 20001) -> list[float]:
+    """Where the bottom's slope jumps (found on a grid, then by bisection)."""
+    a, b = case.domain.x
+    slope = case.parameters["bottom_dx"]
+    x = np.linspace(a, b, samples)
+    s = slope(x)
+    scale = max(1e-12, float(np.max(np.abs(s))))
+    out = []
+    for i in np.nonzero(np.abs(np.diff(s)) > 1e-3 * scale)[0]:
+        lo, hi = float(x[i]), float(x[i + 1])
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            if abs(float(slope(np.array([mid]))[0]) - float(s[i])) > 0.5 * abs(float(s[i + 1]) - float(s[i])):
+                hi = mid
+            else:
+                lo = mid
+        out.append(0.5 * (lo + hi))
+    return out
+
+
+def _lake_at_rest(case):
+    """Water at rest with a level surface over a bottom: exact for all time (h = max(0, eta0 - b), u = 0)."""
+    from .lake import LakeAtRestExact
+
+    a, b = case.domain.x
+    x = np.linspace(a, b, 20001)
+    q = case.initial.evaluate(x, case.domain)
+    bottom = case.system.bottom_at(case.parameters, x)
+    wet = q["h"] > 0
+    eta = q["h"] + bottom
+    if not wet.any() or np.max(np.abs(q["u"])) > 0:
+        raise ExactNotAvailable("no exact solution for shallow water over this bottom (moving or dry water)")
+    eta0 = float(np.median(eta[wet]))
+    level = np.max(np.abs(eta[wet] - eta0)) <= 1e-12 * max(1.0, abs(eta0))
+    if not level or np.any(bottom[~wet] < eta0 - 1e-12 * max(1.0, abs(eta0))):
+        raise ExactNotAvailable("no exact solution for shallow water over this bottom unless the water is at rest "
+                                "with a level surface (or the case names one in [exact])")
+    bottom_fn = lambda z: case.system.bottom_at(case.parameters, z)  # noqa: E731
+    return LakeAtRestExact(case.system, case.parameters, case.domain, eta0, bottom_fn, _bottom_kinks(case))
 
 
 def _constant_velocity_and_pressure(case):
