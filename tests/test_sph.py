@@ -163,11 +163,57 @@ def test_sod_density_error_order_and_exact_mass(sod):
     assert (frame["drift_momentum"].abs() <= 1e-12).all()
 
 
+# PySPH 1.0b2 (its ADKE scheme, its Sod example run to t = 0.2) on this
+# machine: density L1 3.89e-3 at 800 particles and 9.9e-4 at 10^4
+PEER_L1 = {800: 3.89e-3, 10_000: 9.9e-4}
+PEER_ORDER = math.log(PEER_L1[800] / PEER_L1[10_000]) / math.log(10_000 / 800)  # 0.54
+
+
+def test_sod_beats_the_reference_sph_code_at_800_and_3200(sod):
+    err = {n: pmbench.errors(sod, pmbench.solve(sod, "sph", n))["l1_rho"] for n in (800, 3200)}
+    # at most the reference code's error at 800, and at 3200 at most its own
+    # power law between 800 and 10^4 taken there: 3.89e-3 4^-0.54 = 1.84e-3
+    assert err[800] <= PEER_L1[800]
+    assert err[3200] <= PEER_L1[800] * (3200 / 800) ** -PEER_ORDER
+    # the goal is an order >= 0.55 from 800 to 10^4 (the 10^4 run is in
+    # benchmarks/bench_sph.py). Pairwise orders fall with n when a slower term
+    # takes over: with a first-order part (shock width, rarefaction corners ~ h)
+    # and a half-order part (the contact, spread by conductivity ~ sqrt(h)),
+    # an order p from 800 to 3200 gives >= 0.55 to 10^4 once p >= 0.57; we ask
+    # 0.6, a margin of 0.03. A zero-order floor (the eta = 1.2 lattice error,
+    # next test) would lower the order further; the next test excludes it.
+    assert math.log(err[800] / err[3200]) / math.log(4.0) >= 0.6
+
+
+def test_a_uniform_state_carries_the_lattice_error_of_its_eta(sod):
+    # Sod's left state ahead of the rarefaction (x < 0.16 at t = 0.2: the head
+    # is at 0.263 and the start-up pulse rides on it) is a uniform lattice of
+    # spacing dx. Its summation density is rho_L (1 + eps(h/dx)), eps of
+    # test_cubic_lattice_sum_matches_poisson_summation, at the adaptive h/dx
+    # = eta/(1 + eps), the fixed point solved below. At eta = 1 eps = 0
+    # (partition of unity of the cubic B-spline): rho_L to the h iteration's
+    # accuracy (steps <= 1e-5 h, so rho off by ~1e-10). At eta = 1.2 it is
+    # +0.18% at every n: the L1 floor (0.18% of the mass away from the jumps)
+    # that held the observed order to 0.36 from 800 to 10^4.
+    for eta in (1.0, 1.2):
+        ratio = eta
+        for _ in range(20):
+            ratio = eta / (1.0 + cubic_aliasing(ratio))
+        res = pmbench.solve(sod, "sph", 800, eta=eta)
+        ahead = res.fields["rho"][res.x < 0.16]
+        assert ahead.size >= 100
+        assert np.max(np.abs(ahead / sod.initial.left["rho"] - 1.0 - cubic_aliasing(ratio))) <= 1e-9
+
+
 def test_conductivity_removes_the_contact_blip(sod):
     on = pmbench.errors(sod, pmbench.solve(sod, "sph", 800))
     off = {n: pmbench.errors(sod, pmbench.solve(sod, "sph", n, conductivity=0.0)) for n in (200, 800)}
     # issue 7: max |p - p*|/p* <= 0.02 over the contact plateau with conductivity on
     assert on["blip_p"] <= 0.02
+    # the default eta = 1 (chosen for L1) must not buy it with the contact: the
+    # blip is no larger than at the former default eta = 1.2
+    former = pmbench.errors(sod, pmbench.solve(sod, "sph", 800, eta=1.2))
+    assert on["blip_p"] <= former["blip_p"]
     # without conductivity the start-up entropy error at the contact is carried
     # unchanged: the Riemann problem has no length scale but h, so the blip
     # amplitude does not shrink with n (within 20%) and stays above the bound
@@ -190,7 +236,7 @@ def test_without_viscosity_the_shock_rings(sod):
 
 
 def test_fixed_dt_over_the_limit_fails_within_two_steps(sod):
-    # dt = 0.02 is 30x the Courant step (cfl = 1) at n = 400: the blow-up
+    # dt = 0.02 is 37x the Courant step (cfl = 1, eta = 1) at n = 400: the blow-up
     # (negative energy, non-finite state or energy growth) must be caught at once
     res = pmbench.solve(sod, "sph", 400, dt=0.02, timeout=30)
     assert res.status == "failed"
@@ -266,12 +312,14 @@ def test_open_ends_let_the_exact_mass_flux_through(name):
 
 def test_fixed_smoothing_cannot_follow_the_rarefaction(sod):
     # with h_k fixed at eta m / rho_0 the self-contribution alone gives
-    # rho_k >= m W(0, h_k) = (2/3)/eta rho_0 = 0.556 for the cubic; Sod's
-    # rarefaction tail needs 0.426, so the fixed-h run is much less accurate
+    # rho_k >= m W(0, h_k) = (2/3)/eta rho_0 = 0.667 for the cubic at the
+    # default eta = 1; Sod's rarefaction tail needs 0.426, so the fixed-h run
+    # is much less accurate
     fixed = pmbench.solve(sod, "sph", 200, smoothing="fixed")
     assert fixed.ok, fixed.reason
+    eta = fixed.params["eta"]
     left = fixed.x < 0.6  # the gas that started at rho_0 = 1 (the contact is at 0.685)
-    assert fixed.fields["rho"][left].min() >= (2.0 / 3.0) / 1.2 - 1e-12
+    assert fixed.fields["rho"][left].min() >= (2.0 / 3.0) / eta - 1e-12
     adaptive = pmbench.errors(sod, pmbench.solve(sod, "sph", 200))
     assert pmbench.errors(sod, fixed)["l1_rho"] >= 3.0 * adaptive["l1_rho"]
 
@@ -295,17 +343,24 @@ def test_riemann_cases_run_and_beat_the_initial_data(name):
 
 
 def test_entropy_wave_error_is_the_kernel_aliasing():
-    # constant u and p: the density error is the lattice error of the summation,
-    # rho (1 + eps) with eps of test_cubic_lattice_sum_matches_poisson_summation
-    # (0.18% at eta = 1.2), against int rho dx = 1: L1 = eps to within 5%
-    # (the O(h^2) smoothing error is 1e-5 of it at n = 400); the quintic's
-    # eps (sinc^6) is 100x smaller, so its L1 is below a third of that
+    # constant u and p: at eta = 1.2 the density error is the lattice error of
+    # the summation, rho (1 + eps) with eps of
+    # test_cubic_lattice_sum_matches_poisson_summation (0.18%), against
+    # int rho dx = 1: L1 = eps to within 5% (the O(h^2) smoothing error is 1e-5
+    # of it at n = 400); the quintic's eps (sinc^6) is 100x smaller, so its
+    # L1 is below a third of that
     case = pmbench.load_case("euler-entropy-wave")
     eps = cubic_aliasing(1.2)
-    cubic = pmbench.errors(case, pmbench.solve(case, "sph", 400))
+    cubic = pmbench.errors(case, pmbench.solve(case, "sph", 400, eta=1.2))
     assert abs(cubic["l1_rho"] / eps - 1.0) <= 0.05
-    quintic = pmbench.errors(case, pmbench.solve(case, "sph", 400, kernel="quintic"))
+    quintic = pmbench.errors(case, pmbench.solve(case, "sph", 400, eta=1.2, kernel="quintic"))
     assert quintic["l1_rho"] <= eps / 3.0
+    # at the default eta = 1 the lattice error is zero (B-spline partition of
+    # unity), so the error falls with n instead of stalling: what remains is
+    # first order (the conductivity diffusing e across the density gradient;
+    # without it the error is O(h^2)), asked as an order >= 0.8 from 100 to 400
+    default = [pmbench.errors(case, pmbench.solve(case, "sph", n))["l1_rho"] for n in (100, 400)]
+    assert math.log(default[0] / default[1]) / math.log(4.0) >= 0.8
 
 
 def test_sph_reconstruction_is_a_convex_average(sod):
@@ -332,7 +387,7 @@ def test_case_variants_resolve():
 
     solver = get_solver("sph")
     for name, labels in (("sod", {"no-conductivity", "no-viscosity", "dt-over-limit"}),
-                         ("sod-periodic", {"energy-lecture"}), ("euler-entropy-wave", {"quintic"})):
+                         ("sod-periodic", {"energy-lecture"}), ("euler-entropy-wave", {"quintic", "eta-1.2"})):
         case = pmbench.load_case(name)
         have = {lab for lab, _ in case.settings("sph")}
         assert labels <= have

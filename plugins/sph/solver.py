@@ -13,10 +13,27 @@ Smoothing: ``adaptive`` (default) solves ``h_k = eta m_k / rho_k`` with the
 density and adds the grad-h factors Omega; ``fixed`` keeps each particle's
 initial ``h_k = eta m_k / rho_0(x_k)`` (Omega = 1): simple, but a particle
 cannot see its density fall below ``W(0, h_k) m_k = (sigma / eta) rho_0``
-(0.56 rho_0 for the cubic at eta = 1.2), so strong rarefactions come out wrong
-(Sod's expands the left gas 2.3-fold). Conductivity defaults to alpha_u = 1.5
-(Price 2008 uses 1; at 1 the Sod contact blip at 800 particles is 2.1%, above
-the 2% of issue 7; at 1.5 it is 1.7% and the density L1 3.0e-3).
+(2/3 rho_0 for the cubic at eta = 1), so strong rarefactions come out wrong
+(Sod's expands the left gas 2.3-fold).
+
+``eta = 1`` by default: the cubic (M4) is the cubic B-spline, and at h equal
+to the spacing its lattice sum is exactly one (partition of unity), so a
+uniform state has its exact summation density. At the common eta = 1.2 the sum
+is ``1 + 2 sum_k sinc(pi k eta)^4 = 1.0018`` on every uniform lattice
+(:mod:`.kernels`), and adaptive h keeps every particle at that eta, so every
+smooth region of Sod carries +0.18% of its density: an L1 floor of about
+0.18% of the mass away from the jumps (8e-4), two thirds of the whole error at
+10^4 particles, which held the observed order from 800 to 10^4 to 0.36
+(L1 3.0e-3 -> 1.2e-3). At eta = 1: 2.1e-3 -> 2.6e-4, order 0.82 (the quintic
+M6 is also a B-spline: exact at eta = 1 too). Conductivity defaults to
+alpha_u = 1.5 (Price 2008 uses 1): the Sod contact blip at 800 particles is
+1.2% (1.5% at alpha_u = 1, 9% without conductivity); its signal velocity
+``sqrt(|p_k - p_j| / rho)`` vanishes once the contact is in pressure balance,
+where ``|u_k - u_j|`` would leave a blip of 6% that does not shrink with n.
+The viscosity switches (off by default) change neither the Sod error (within
+6%) nor its order: Monaghan's Pi acts only on approaching pairs, so it is off in
+the rarefaction already; they halve the number of steps, as the Courant limit
+counts ``1.2 alpha c`` and alpha decays to alpha_min away from shocks.
 
 The result holds the real particles (those inside the domain) with their
 ``rho`` (summation density), ``u`` and ``p``, ``mass`` per particle, and a
@@ -45,7 +62,7 @@ class SPHSolver(pmbench.Solver):
     parameters = {
         "kernel": pmbench.Param("cubic", "smoothing kernel: M4 cubic spline, M6 quintic spline or Wendland C2", choices=tuple(KERNELS)),
         "smoothing": pmbench.Param("adaptive", "h = eta m/rho iterated with the density (grad-h terms), or fixed per particle at its initial eta m/rho0", choices=("adaptive", "fixed")),
-        "eta": pmbench.Param(1.2, "smoothing length in particle spacings, h = eta m/rho"),
+        "eta": pmbench.Param(1.0, "smoothing length in particle spacings, h = eta m/rho"),
         "energy": pmbench.Param("symmetric", "thermal-energy equation: 'symmetric' pairs with the momentum equation (conserves total energy), 'lecture' as the lecture writes it", choices=("symmetric", "lecture")),
         "alpha": pmbench.Param(1.0, "Monaghan artificial viscosity alpha (the maximum with a switch)"),
         "beta": pmbench.Param(2.0, "Monaghan artificial viscosity beta"),
