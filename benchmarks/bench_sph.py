@@ -5,14 +5,20 @@
   only when benchmarking): ``particle_steps_per_s`` and, on the second size,
   the cost exponent per step ``log(t2/t1)/log(n2/n1)`` (1 = O(N)).
 * Whole Sod solves at moderate n, with their density L1 error.
+* The whole Sod solve at 10^4 (only when benchmarking): its density L1, the
+  observed order from 800 and the particle-steps per second of the solve
+  including its set-up. The goals against PySPH 1.0b2 (ADKE) on this machine:
+  L1 <= 9.9e-4, order >= 0.55 (PySPH: 0.54), >= 7.6e6 particle-steps per
+  second (20x PySPH's 3.8e5).
 
 The goal of issue 7 is >= 4e6 particle-steps per second on one core at 10^5
-particles. numba compilation is never timed (``warmup_rounds=1``); nothing
-asserts on time.
+particles. numba compilation is never timed (``warmup_rounds=1``, or a warm-up
+solve); nothing asserts on time.
 """
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -72,3 +78,27 @@ def test_sph_sod_solve(benchmark, n):
         skip_unless_benchmarking(benchmark)
     _, err = bench_solve(benchmark, "sod", SOLVER, n, rounds=3 if n <= 800 else 1, metrics=("blip_p", "drift_energy"))
     assert np.isfinite(err["l1_rho"])
+
+
+def test_sph_sod_order_to_10k(benchmark):
+    skip_unless_benchmarking(benchmark)
+    case = pmbench.load_case("sod")
+    coarse = pmbench.errors(case, pmbench.solve(case, SOLVER, 800))["l1_rho"]  # also compiles
+    out = {}
+
+    def solve():
+        out["res"] = pmbench.solve(case, SOLVER, 10_000)
+
+    benchmark.pedantic(solve, rounds=1, iterations=1, warmup_rounds=0)
+    res = out["res"]
+    assert res.ok, res.reason
+    err = pmbench.errors(case, res)
+    benchmark.extra_info.update({
+        "n": 10_000,
+        "steps": res.steps,
+        "particle_steps_per_s": res.particle_steps / res.wall_s,
+        "l1_rho": err["l1_rho"],
+        "l1_rho_800": coarse,
+        "order": math.log(coarse / err["l1_rho"]) / math.log(10_000 / 800),
+        "blip_p": err["blip_p"],
+    })
