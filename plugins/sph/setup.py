@@ -19,6 +19,13 @@ periodic domain, pieces run from jump to jump across the wrap). A piece gets
 
 Beyond an open end the particles (buffers) carry the boundary state, the
 initial state at that end; their spacing is ``m / rho_b``.
+
+A piece too light for three particles (a deposit about as narrow as the
+spacing, such as the energy of a point blast) carries its thermal energy
+``E = int p/(gamma - 1) dx`` exactly rather than by point values: its
+particles share E, and without any particle the nearest real particle gets
+it (``extra_energy``, added to the point values), so the initial data's total
+energy is kept whatever n.
 """
 
 from __future__ import annotations
@@ -48,6 +55,7 @@ class Placement:
     total_mass: float      # exact M
     buffer: np.ndarray     # True for buffer particles
     ends: dict             # "left"/"right" -> EndState for open ends
+    extra_energy: np.ndarray | None = None  # thermal energy of pieces without particles, per particle
 
 
 class _Cumulative:
@@ -210,4 +218,30 @@ def place(case, n: int, eta: float, support: float) -> Placement:
         is_buffer[sel] = True
         for f in fields:
             fields[f][sel] = getattr(st, f)
-    return Placement(x=x, fields=fields, mass=m, total_mass=M, buffer=is_buffer, ends=ends)
+    extra = _thin_piece_energy(case, pieces, counts, x, fields, is_buffer, m)
+    return Placement(x=x, fields=fields, mass=m, total_mass=M, buffer=is_buffer, ends=ends, extra_energy=extra)
+
+
+THIN = 3  # a piece with fewer particles carries its energy integral exactly
+
+
+def _thin_piece_energy(case, pieces, counts, x, fields, is_buffer, m) -> np.ndarray:
+    """Per particle, the thermal energy to add to its point value so that each
+    thin piece holds its exact energy integral (see the module docstring)."""
+    extra = np.zeros(len(x))
+    gamma = float(case.parameters["gamma"])
+    real = np.nonzero(~is_buffer)[0]
+    for (p, q, _, _), N in zip(pieces, counts):
+        if N >= THIN or not q > p or not len(real):
+            continue
+        nodes = 0.5 * (p + q) + 0.5 * (q - p) * GAUSS_X
+        pressure = case.initial.evaluate(nodes, case.domain)["p"]
+        energy = 0.5 * (q - p) * float(np.dot(GAUSS_W, pressure)) / (gamma - 1.0)
+        mine = real[(x[real] >= p) & (x[real] < q)]
+        if len(mine) == 0:
+            mine = real[[np.argmin(np.abs(x[real] - 0.5 * (p + q)))]]
+            extra[mine] += energy
+            continue
+        point = m * fields["p"][mine] / ((gamma - 1.0) * fields["rho"][mine])
+        extra[mine] += energy / len(mine) - point
+    return extra

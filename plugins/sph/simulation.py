@@ -110,6 +110,8 @@ class Simulation:
         rho0 = pl.fields["rho"]
         F[lay.V] = pl.fields["u"]
         F[lay.E] = pl.fields["p"] / ((self.gamma - 1.0) * rho0)
+        if pl.extra_energy is not None:
+            F[lay.E] += pl.extra_energy / pl.mass  # pieces too thin for a particle (a blast's deposit)
         F[lay.HFIX] = self.eta * pl.mass / rho0
         F[lay.H] = F[lay.HFIX]
         F[lay.RHO] = rho0
