@@ -393,3 +393,18 @@ def test_case_variants_resolve():
         assert labels <= have
         for lab in labels:
             case_parameters(case, solver, lab)
+
+
+@pytest.mark.parametrize("n", [100, 800, 1600])
+def test_a_blast_deposit_thinner_than_the_spacing_keeps_its_energy(n):
+    """Sedov's deposit [0, 1e-3] holds E0 = 0.0673185: at n = 100 no particle falls in it, at 800 one
+    (spacing 1.25e-3), at 1600 one or two: point values would give 0, 1.25 E0, ...; the
+    particles carry the exact integral of p/(gamma - 1) (plus the ambient gas's, 1e-10 / 0.4 per unit length)."""
+    from pmbench.solver import resolve_parameters
+    from pmbench_plugins.sph.simulation import Simulation
+    from pmbench_plugins.sph.solver import SPHSolver
+
+    case = pmbench.load_case("sedov-planar")
+    sim = Simulation(case, n, resolve_parameters(SPHSolver(), {}))
+    exact = 26.9274 * 1e-3 / 0.4 + 1e-10 * (1.0 - 1e-3) / 0.4
+    assert sim.tot[2] == pytest.approx(exact, rel=1e-12)
