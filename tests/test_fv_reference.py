@@ -17,7 +17,7 @@ import pytest
 import pmbench
 from pmbench.models.fluxes import Flux
 from pmbench_plugins.fv_reference.grid import cell_edges, initial_state
-from pmbench_plugins.fv_reference.kernels_scalar import max_speed as scalar_max_speed
+from pmbench_plugins.fv_reference import kernels_scalar, stepper
 from pmbench_plugins.fv_reference.limiters import LIMITERS, limited_slope
 from pmbench_plugins.fv_reference.riemann import godunov_scalar
 from pmbench_plugins.fv_reference.scalar_points import critical_points, speed_extremum_points
@@ -111,7 +111,9 @@ def test_nonconvex_time_step_sees_the_speed_between_the_states():
     flux = Flux("buckley_leverett", 0.5)
     U = np.zeros((1, 8))
     U[0, 2:4] = 1.0
-    s = scalar_max_speed(U, flux.kind, flux.a, speed_extremum_points(flux, 0.0, 1.0), 0)
+    p = kernels_scalar.ScalarPhysics(flux.kind, flux.a, kernels_scalar.GENERAL, critical_points(flux, 0.0, 1.0),
+                                     speed_extremum_points(flux, 0.0, 1.0))
+    s = stepper.speed(p, U, 0)
     true = float(flux.df(np.linspace(0, 1, 20001)).max())
     assert abs(s - true) <= 1e-6 * true
 

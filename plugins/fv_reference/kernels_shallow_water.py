@@ -1,41 +1,50 @@
-"""One MUSCL-Hancock step for shallow water, ``U = (h, h u)``, dry beds included.
+"""Shallow water, ``U = (h, h u)``, dry beds included, in the shared step (:mod:`.stepper`).
 
 Primitive ``W = (h, u)`` with the desingularised velocity ``u = hu/h`` where
 ``h > dry`` and ``u = 0`` elsewhere; slopes of h and u limited in the
 characteristic fields of the cell; face values advanced half a step with the
-cell's own flux difference; HLL fluxes (:func:`.riemann.hll_shallow_water`)
-and the conservative update. Face depths are kept >= 0 by construction (see
-:func:`_reconstruct`); a cell whose new depth is negative is reconstructed
-piecewise constant (with its neighbours) and the step redone, so ``h >= 0``
-holds or the step fails with the reason.
+cell's own flux difference; the exact Godunov flux or HLL
+(:mod:`.riemann_shallow_water`) and the conservative update. Face depths are
+kept >= 0 by construction (see :func:`reconstruct`); a cell whose new depth
+is negative is reconstructed piecewise constant (with its neighbours) and the
+step redone, so ``h >= 0`` holds or the step fails with the reason. A wall is
+the mirror ghost state (both fluxes give zero mass flux between mirror states).
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 from numba import njit
 
 from . import status as st
-from .boundaries import PERIODIC, count_flags, fill_ghosts, mirror_flags
+from . import stepper
 from .limiters import limited_slope
-from .riemann import hll_shallow_water
+from .riemann_shallow_water import exact_flux, hll_flux
 
-MAX_ATTEMPTS = 3
+EXACT = 0
+HLL = 1
+FLUXES = {"exact": EXACT, "hll": HLL}
 
 
-@njit(cache=True, error_model="numpy")
-def primitives(U, W, dry):
+class ShallowWaterPhysics(NamedTuple):
+    g: float
+    dry: float   # a depth at or below this is a dry bed
+    flux: int    # EXACT or HLL
+
+
+@njit(error_model="numpy")
+def primitives(p, U, W):
     """W = (h, u) from U = (h, hu) in every column, u = 0 where h <= dry."""
-    N = U.shape[1]
-    for i in range(N):
+    for i in range(U.shape[1]):
         h = U[0, i]
         W[0, i] = h
-        W[1, i] = U[1, i] / h if h > dry else 0.0
+        W[1, i] = U[1, i] / h if h > p.dry else 0.0
 
 
-@njit(cache=True, error_model="numpy")
-def _reconstruct(W, WL, WR, low, lam, g, dry, limiter):
+@njit(error_model="numpy")
+def reconstruct(p, U, W, WL, WR, low, lam, limiter):
     """Half-step face values of cells 1 .. N-2.
 
     Slopes limited in the characteristic fields of the cell, ``b_-+ = dh -+
@@ -45,8 +54,9 @@ def _reconstruct(W, WL, WR, low, lam, g, dry, limiter):
     flux difference, ``U_{L,R} += dt/(2 dx) (F(U_L) - F(U_R))``. Dry cells,
     flagged cells, and cells whose half step would drain a face depth below
     half its value (next to a dry front) stay piecewise constant."""
-    N = W.shape[1]
-    for k in range(1, N - 1):
+    g = p.g
+    dry = p.dry
+    for k in range(1, W.shape[1] - 1):
         h0 = W[0, k]
         u0 = W[1, k]
         if low[k] == 0 and h0 > dry:
@@ -85,23 +95,45 @@ def _reconstruct(W, WL, WR, low, lam, g, dry, limiter):
         WR[1, k] = u0
 
 
-@njit(cache=True, error_model="numpy")
-def _fluxes(WL, WR, F, g, dry, periodic):
-    """HLL fluxes at the faces 2 .. N-2 (face k lies between cells k-1 and k)."""
-    N = WL.shape[1]
-    for k in range(2, N - 1):
-        f0, f1 = hll_shallow_water(WR[0, k - 1], WR[1, k - 1], WL[0, k], WL[1, k], g, dry)
+@njit(error_model="numpy")
+def face_fluxes(p, WL, WR, F, left, right):
+    """Exact or HLL fluxes at the faces 2 .. N-2."""
+    exact = p.flux == EXACT
+    for k in range(2, WL.shape[1] - 1):
+        if exact:
+            f0, f1 = exact_flux(WR[0, k - 1], WR[1, k - 1], WL[0, k], WL[1, k], p.g, p.dry)
+        else:
+            f0, f1 = hll_flux(WR[0, k - 1], WR[1, k - 1], WL[0, k], WL[1, k], p.g, p.dry)
         F[0, k] = f0
         F[1, k] = f1
-    if periodic:
-        F[0, N - 2] = F[0, 2]
-        F[1, N - 2] = F[1, 2]
 
 
-@njit(cache=True, error_model="numpy")
-def _update(U, Unew, F, low, lam, dx, out):
-    """Conservative update of the interior; a negative or non-finite new cell
-    marks itself and its neighbours first order; returns the first bad status."""
+@njit(error_model="numpy")
+def max_speed(p, U, left):
+    """The largest wave speed: |u| + c in wet cells, |u| + 2c at a wet cell next
+    to a dry one (the dry-bed front speed)."""
+    N = U.shape[1]
+    dry = p.dry
+    smax = 0.0
+    for k in range(2, N - 2):
+        h = U[0, k]
+        if h <= dry:
+            continue
+        u = U[1, k] / h
+        c = math.sqrt(p.g * h)
+        s = abs(u) + c
+        if (k > 2 and U[0, k - 1] <= dry) or (k < N - 3 and U[0, k + 1] <= dry):
+            s += c
+        if s > smax:
+            smax = s
+    return smax
+
+
+@njit(error_model="numpy")
+def update(p, U, Unew, F, low, lam, dx, left, out):
+    """Conservative update of the interior, its totals and largest wave speed;
+    a negative or non-finite new cell marks itself and its neighbours first
+    order; returns the first bad status."""
     N = U.shape[1]
     code = st.OK
     m0 = 0.0
@@ -128,57 +160,10 @@ def _update(U, Unew, F, low, lam, dx, out):
             low[k + 1] = 1
     out[st.OUT_TOTALS] = m0 * dx
     out[st.OUT_TOTALS + 1] = m1 * dx
+    if code == st.OK:
+        out[st.OUT_SPEED] = max_speed(p, Unew, left)
     return code
 
 
-@njit(cache=True, error_model="numpy")
-def max_speed(U, g, dry):
-    """The largest wave speed: |u| + c in wet cells, |u| + 2c at a wet cell next
-    to a dry one (the dry-bed front speed)."""
-    N = U.shape[1]
-    smax = 0.0
-    for k in range(2, N - 2):
-        h = U[0, k]
-        if h <= dry:
-            continue
-        u = U[1, k] / h
-        c = math.sqrt(g * h)
-        s = abs(u) + c
-        if (k > 2 and U[0, k - 1] <= dry) or (k < N - 3 and U[0, k + 1] <= dry):
-            s += c
-        if s > smax:
-            smax = s
-    return smax
-
-
-@njit(cache=True, error_model="numpy")
-def step(U, Unew, W, WL, WR, F, low, dt, dx, g, dry, limiter, order, left, right, sign, inflow, out):
-    """Advance U (2 x N, two ghost cells each side) by dt into Unew; add
-    dt (F_left - F_right) to ``inflow``; fill ``out`` (see :mod:`.status`)."""
-    m, N = U.shape
-    if (m != 2 or N < 6 or Unew.shape != U.shape or W.shape != U.shape or WL.shape != U.shape
-            or WR.shape != U.shape or F.shape[0] != 2 or F.shape[1] < N - 1 or low.shape[0] < N
-            or sign.shape[0] < 2 or inflow.shape[0] < 2 or out.shape[0] < st.OUT_TOTALS + 2):
-        return st.BAD_SHAPE
-    fill_ghosts(U, left, right, sign)
-    primitives(U, W, dry)
-    lam = dt / dx
-    flag = 0 if order == 2 else 1
-    for i in range(N):
-        low[i] = flag
-    code = st.OK
-    for attempt in range(MAX_ATTEMPTS):
-        mirror_flags(low, left, right)
-        _reconstruct(W, WL, WR, low, lam, g, dry, limiter)
-        _fluxes(WL, WR, F, g, dry, left == PERIODIC)
-        before = count_flags(low)
-        code = _update(U, Unew, F, low, lam, dx, out)
-        if code == st.OK or order != 2 or count_flags(low) == before:
-            break
-    if code != st.OK:
-        return code
-    for v in range(2):
-        inflow[v] += dt * (F[v, 2] - F[v, N - 2])
-    out[st.OUT_SPEED] = max_speed(Unew, g, dry)
-    out[st.OUT_DEMOTED] = count_flags(low) if order == 2 else 0
-    return st.OK
+stepper.register(ShallowWaterPhysics, primitives=primitives, reconstruct=reconstruct, face_fluxes=face_fluxes,
+                 update=update, max_speed=max_speed)

@@ -1,4 +1,5 @@
-"""Numerical fluxes at a face between a left state and a right state.
+"""Numerical fluxes at a face between a left state and a right state (shallow
+water: :mod:`.riemann_shallow_water`).
 
 * :func:`hllc_euler`: HLLC (Toro, Spruce and Speares) for the Euler
   equations. Wave speeds: the wider of Einfeldt's ``u^ -+ c^`` (Roe averages
@@ -11,19 +12,15 @@
   small (without it mass would leak through the wall in the Noh problem).
   ``S* = (p_R - p_L + rho_L u_L (S_L - u_L) - rho_R u_R (S_R - u_R)) /
   (rho_L (S_L - u_L) - rho_R (S_R - u_R))``.
-* :func:`hll_shallow_water`: HLL for shallow water (in 1D without a passive
-  tracer HLLC's two star states carry the same depth and velocity, so HLLC is
-  HLL). Wet | wet: Einfeldt's speeds ``S_L = min(u_L - c_L, u^ - c^)``,
-  ``S_R = max(u_R + c_R, u^ + c^)`` with the Roe averages
-  ``u^ = (sqrt(h_L) u_L + sqrt(h_R) u_R) / (sqrt(h_L) + sqrt(h_R))``,
-  ``c^ = sqrt(g (h_L + h_R) / 2)``; next to a dry bed the exact front speed
-  ``u_L + 2 c_L`` (or ``u_R - 2 c_R``); dry | dry: no flux. Because
-  ``S_L <= u_L`` and ``S_R >= u_R`` the HLL middle depth
-  ``(h_R (S_R - u_R) + h_L (u_L - S_L)) / (S_R - S_L)`` is non-negative.
 * :func:`godunov_scalar`: the exact Godunov flux of ``u_t + f(u)_x = 0``,
   ``F = min_{u_L <= u <= u_R} f(u)`` if ``u_L <= u_R`` else
   ``max_{u_R <= u <= u_L} f(u)``, the extremum over the end points and the
   critical points ``f'(u) = 0`` inside (any flux, convex or not).
+* :func:`godunov_convex` / :func:`godunov_concave`: the same for a flux with
+  one critical point ``c``, in closed form. Convex: the minimum over
+  ``[u_L, u_R]`` is at the point of the interval nearest to c,
+  ``f(min(max(c, u_L), u_R))``, the maximum at an end point; concave: the
+  other way round.
 """
 
 from __future__ import annotations
@@ -79,42 +76,7 @@ def hllc_euler(rl, ul, pl, rr, ur, pr, gamma):
             ur * (er + pr) + sr * (es - er))
 
 
-@njit(cache=True, error_model="numpy")
-def hll_shallow_water(hl, ul, hr, ur, g, dry):
-    """HLL flux (mass, momentum) for (h, u) left and right; a depth <= dry is a dry bed."""
-    wet_l = hl > dry
-    wet_r = hr > dry
-    if not wet_l and not wet_r:
-        return 0.0, 0.0
-    cl = math.sqrt(g * hl) if wet_l else 0.0
-    cr = math.sqrt(g * hr) if wet_r else 0.0
-    if not wet_r:
-        sl = ul - cl
-        sr = ul + 2.0 * cl
-    elif not wet_l:
-        sl = ur - 2.0 * cr
-        sr = ur + cr
-    else:
-        rl = math.sqrt(hl)
-        rr = math.sqrt(hr)
-        uh = (rl * ul + rr * ur) / (rl + rr)
-        ch = math.sqrt(0.5 * g * (hl + hr))
-        sl = min(ul - cl, uh - ch)
-        sr = max(ur + cr, uh + ch)
-    ml = hl * ul
-    mr = hr * ur
-    fl1 = ml * ul + 0.5 * g * hl * hl
-    fr1 = mr * ur + 0.5 * g * hr * hr
-    if sl >= 0.0:
-        return ml, fl1
-    if sr <= 0.0:
-        return mr, fr1
-    w = 1.0 / (sr - sl)
-    return ((sr * ml - sl * mr + sl * sr * (hr - hl)) * w,
-            (sr * fl1 - sl * fr1 + sl * sr * (mr - ml)) * w)
-
-
-@njit(cache=True, error_model="numpy")
+@njit(error_model="numpy")
 def godunov_scalar(kind, a, ul, ur, critical):
     """Exact Godunov flux; ``critical`` holds the points where f'(u) = 0."""
     fl = scalar_flux(kind, a, ul)
@@ -134,3 +96,20 @@ def godunov_scalar(kind, a, ul, ur, critical):
             if fc > F:
                 F = fc
     return F
+
+
+@njit(error_model="numpy")
+def godunov_convex(kind, a, ul, ur, c):
+    """Exact Godunov flux of a convex flux whose minimum is at c (both branches
+    evaluated, then selected: a loop over faces vectorizes)."""
+    rising = scalar_flux(kind, a, min(max(c, ul), ur))
+    falling = max(scalar_flux(kind, a, ul), scalar_flux(kind, a, ur))
+    return rising if ul <= ur else falling
+
+
+@njit(error_model="numpy")
+def godunov_concave(kind, a, ul, ur, c):
+    """Exact Godunov flux of a concave flux whose maximum is at c (branch-free as above)."""
+    rising = min(scalar_flux(kind, a, ul), scalar_flux(kind, a, ur))
+    falling = scalar_flux(kind, a, min(max(c, ur), ul))
+    return rising if ul <= ur else falling

@@ -1,6 +1,6 @@
-"""One scheme object per equation system: it owns the work arrays, calls its
-step kernel once per time step, and turns conserved averages into the
-primitive fields of a Result.
+"""One scheme object per equation system: it owns the work arrays and the
+system's physics (see :mod:`.stepper`), calls the step kernel once per time
+step, and turns conserved averages into the primitive fields of a Result.
 
 Every scheme has ``rows`` (the conserved totals, in row order),
 ``max_speed(U)``, ``step(U, Unew, dt, inflow, out) -> status`` and
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import kernels_continuity, kernels_euler, kernels_scalar, kernels_shallow_water
+from . import kernels_continuity, kernels_euler, kernels_scalar, kernels_shallow_water, stepper
 from .boundaries import BOUNDARIES
 from .grid import GHOSTS, face_positions
 from .limiters import LIMITERS
@@ -33,26 +33,29 @@ class _Scheme:
         self.WR = np.zeros((m, N))
         self.F = np.zeros((m, N))
         self.low = np.zeros(N, dtype=np.int64)
+        self.sign = np.ones(m)  # ghost mirror signs: the velocity rows flip at a wall
+        self.physics = None
 
     def interior(self, U):
         return U[:, GHOSTS:GHOSTS + self.n]
+
+    def max_speed(self, U):
+        return stepper.speed(self.physics, U, self.left)
+
+    def step(self, U, Unew, dt, inflow, out):
+        return stepper.step(self.physics, U, Unew, self.W, self.WL, self.WR, self.F, self.low, dt, self.dx,
+                            self.limiter, self.order, self.left, self.right, self.sign, inflow, out)
 
 
 class EulerScheme(_Scheme):
     """MUSCL-Hancock in (rho, u, p) with HLLC fluxes."""
 
+
     def __init__(self, case, n, params, U):
         super().__init__(case, n, params, U)
         self.gamma = float(case.parameters["gamma"])
+        self.physics = kernels_euler.EulerPhysics(self.gamma)
         self.sign = np.array([1.0, -1.0, 1.0])
-
-    def max_speed(self, U):
-        return kernels_euler.max_speed(U, self.gamma)
-
-    def step(self, U, Unew, dt, inflow, out):
-        return kernels_euler.step(U, Unew, self.W, self.WL, self.WR, self.F, self.low, dt, self.dx,
-                                  self.gamma, self.limiter, self.order, self.left, self.right,
-                                  self.sign, inflow, out)
 
     def fields(self, U):
         r, q, e = (np.array(row) for row in self.interior(U))
@@ -61,23 +64,17 @@ class EulerScheme(_Scheme):
 
 
 class ShallowWaterScheme(_Scheme):
-    """MUSCL-Hancock in (h, u) with HLL fluxes and dry-bed handling: a depth at
-    or below ``dry_tol * max h0`` counts as dry (velocity 0 there)."""
+    """MUSCL-Hancock in (h, u) with the exact or HLL flux and dry-bed handling: a
+    depth at or below ``dry_tol * max h0`` counts as dry (velocity 0 there)."""
+
 
     def __init__(self, case, n, params, U):
         super().__init__(case, n, params, U)
-        self.g = float(case.parameters["g"])
         hmax = float(np.max(self.interior(U)[0]))
         self.dry = float(params["dry_tol"]) * (hmax if hmax > 0 else 1.0)
+        self.physics = kernels_shallow_water.ShallowWaterPhysics(
+            float(case.parameters["g"]), self.dry, kernels_shallow_water.FLUXES[params["flux"]])
         self.sign = np.array([1.0, -1.0])
-
-    def max_speed(self, U):
-        return kernels_shallow_water.max_speed(U, self.g, self.dry)
-
-    def step(self, U, Unew, dt, inflow, out):
-        return kernels_shallow_water.step(U, Unew, self.W, self.WL, self.WR, self.F, self.low, dt, self.dx,
-                                          self.g, self.dry, self.limiter, self.order, self.left, self.right,
-                                          self.sign, inflow, out)
 
     def fields(self, U):
         h, q = (np.array(row) for row in self.interior(U))
@@ -88,26 +85,22 @@ class ShallowWaterScheme(_Scheme):
 
 class ScalarScheme(_Scheme):
     """MUSCL-Hancock in u with the exact Godunov flux of any flux in
-    :mod:`pmbench.models.fluxes`; a reflective end is a wall (zero flux)."""
+    :mod:`pmbench.models.fluxes`; a reflective end is a wall (zero flux), its
+    ghost the mirror image with u kept."""
+
 
     def __init__(self, case, n, params, U):
         super().__init__(case, n, params, U)
         flux = case.flux
-        self.kind = int(flux.kind)
-        self.a = float(flux.a)
         u = self.interior(U)[0]
         lo, hi = float(u.min()), float(u.max())
-        self.critical = critical_points(flux, lo, hi)
-        self.speed_points = speed_extremum_points(flux, lo, hi)
-        self.sign = np.ones(1)  # a scalar mirror keeps u; a wall is its zero face flux
-
-    def max_speed(self, U):
-        return kernels_scalar.max_speed(U, self.kind, self.a, self.speed_points, self.left)
-
-    def step(self, U, Unew, dt, inflow, out):
-        return kernels_scalar.step(U, Unew, self.WL, self.WR, self.F, dt, self.dx, self.kind, self.a,
-                                   self.critical, self.speed_points, self.limiter, self.order, self.left,
-                                   self.right, self.sign, inflow, out)
+        critical = np.ascontiguousarray(critical_points(flux, lo, hi), dtype=float)
+        shape = kernels_scalar.GENERAL
+        if len(critical) == 1:
+            shape = {"convex": kernels_scalar.CONVEX, "concave": kernels_scalar.CONCAVE}.get(flux.shape, shape)
+        self.physics = kernels_scalar.ScalarPhysics(
+            int(flux.kind), float(flux.a), shape, critical,
+            np.ascontiguousarray(speed_extremum_points(flux, lo, hi), dtype=float))
 
     def fields(self, U):
         return {"u": np.array(self.interior(U)[0])}
@@ -117,18 +110,12 @@ class ContinuityScheme(_Scheme):
     """MUSCL-Hancock for ``rho_t + (v(x) rho)_x = 0`` with v at the cell faces
     (evaluated once) and the upwind flux ``v rho_upwind``."""
 
+
     def __init__(self, case, n, params, U):
         super().__init__(case, n, params, U)
         velocity = case.parameters["velocity"]
-        self.vface = np.ascontiguousarray(np.asarray(velocity(face_positions(case.domain, n)), dtype=float))
-        self.sign = np.ones(1)
-
-    def max_speed(self, U):
-        return kernels_continuity.max_speed(self.vface)
-
-    def step(self, U, Unew, dt, inflow, out):
-        return kernels_continuity.step(U, Unew, self.WL, self.WR, self.F, self.low, dt, self.dx, self.vface,
-                                       self.limiter, self.order, self.left, self.right, self.sign, inflow, out)
+        vface = np.asarray(velocity(face_positions(case.domain, n)), dtype=float)
+        self.physics = kernels_continuity.ContinuityPhysics(np.ascontiguousarray(vface))
 
     def fields(self, U):
         return {"rho": np.array(self.interior(U)[0])}

@@ -27,6 +27,7 @@ import pmbench
 
 from . import status as st
 from .grid import cell_edges, initial_state
+from .kernels_shallow_water import FLUXES as SHALLOW_WATER_FLUXES
 from .limiters import LIMITERS
 from .schemes import SCHEMES
 
@@ -46,6 +47,8 @@ class FVReference(pmbench.Solver):
         "dt": pmbench.Param(0.0, "fixed time step; 0 = adaptive from cfl"),
         "order": pmbench.Param(2, "2 = MUSCL-Hancock, 1 = first-order Godunov (piecewise constant)", choices=(1, 2)),
         "dry_tol": pmbench.Param(1e-10, "shallow water: a depth below dry_tol * max initial depth is dry"),
+        "flux": pmbench.Param("exact", "shallow water: face flux, the exact Riemann solution (Godunov) or HLL",
+                              choices=tuple(SHALLOW_WATER_FLUXES)),
     }
 
     def solve(self, case, n, **params):

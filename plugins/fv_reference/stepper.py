@@ -1,0 +1,163 @@
+"""The one MUSCL-Hancock step driver that every system shares, and the two
+compiled entry points the schemes call: :data:`step` and :data:`speed`.
+
+A system is a ``NamedTuple`` type, its *physics* (constants such as gamma or
+g, per-face data such as the velocity of the continuity equation),
+registered with :func:`register` together with the numba functions that
+fill five roles (``p`` is the physics; ``U``/``W`` are conserved/primitive
+state arrays ``[m, N]`` with two ghost columns at each end):
+
+* ``primitives(p, U, W)``: W from U in every column;
+* ``reconstruct(p, U, W, WL, WR, low, lam, limiter)``: the half-step face
+  values of cells 1 .. N-2, piecewise constant where ``low[k]`` is set, and
+  setting ``low[k]`` itself where the half step would be inadmissible;
+* ``face_fluxes(p, WL, WR, F, left, right)``: F at the faces 2 .. N-2
+  (face k lies between cells k-1 and k), walls included;
+* ``update(p, U, Unew, F, low, lam, dx, left, out) -> status``: the
+  conservative update ``Unew = U - lam (F_{k+1} - F_k)`` of the interior,
+  its totals ``sum Unew dx`` and its largest wave speed (for the next dt) in
+  ``out``; an inadmissible new cell flags itself and its neighbours in
+  ``low`` and the status of the first is returned;
+* ``max_speed(p, U, left) -> s``: the largest wave speed of U.
+
+:func:`advance` is the step: ghosts, primitives, then up to ``MAX_ATTEMPTS``
+rounds of reconstruction, fluxes and update, each round redoing the step with
+the cells flagged by the last one piecewise constant (the positivity
+fallback); then the boundary inflow ``dt (F_left - F_right)`` and the outputs
+(see :mod:`.status`).
+
+How the roles reach the driver, and why so: :func:`advance` calls generic
+functions (``primitives(p, ...)``, ...) that numba resolves through
+``@overload`` to the functions registered for the type of ``p``, once per
+system at compile time, so each call is inlined as if written in place. The
+alternatives, measured with numba 0.68 on this machine: a jitted function
+passed as an argument, or closed over by a factory ``make_step(flux, ...)``,
+cannot be cached (numba refuses, "dynamic globals", or misses the cache in
+every new process and adds an index entry each time: the whole compilation,
+5-10 s per system, in every process); a first-class ``FunctionType``
+argument caches, but unboxing four of them costs about 40 us per call from
+Python (a whole Burgers step at 3200 cells takes 20 us) and the calls are
+indirect.
+
+Caching: numba keys a cached function by its own source file only, while
+:data:`step` inlines code from every module of this package and from
+:mod:`pmbench.models.fluxes`. So the entry points close over
+:data:`SOURCE_STAMP`, a hash of those files, which numba puts in the cache
+key: an edit anywhere recompiles them (one new cache entry per edit and
+system). Functions they inline are therefore not cached themselves, unless
+all they call lives in their own file (a stale cached callee would survive
+the recompilation).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+from numba import njit, types
+from numba.extending import overload
+
+import pmbench.models.fluxes
+
+from . import status as st
+from .boundaries import PERIODIC, count_flags, fill_ghosts, mirror_flags
+
+MAX_ATTEMPTS = 3
+ROLES = ("primitives", "reconstruct", "face_fluxes", "update", "max_speed")
+_SYSTEMS: dict[type, dict] = {}
+
+
+def _source_stamp() -> str:
+    files = sorted(Path(__file__).parent.glob("*.py")) + [Path(pmbench.models.fluxes.__file__)]
+    digest = hashlib.sha256()
+    for path in files:
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+SOURCE_STAMP = _source_stamp()
+
+
+def register(physics: type, **roles) -> None:
+    """Declare the numba functions that fill the roles for systems of type ``physics``."""
+    if set(roles) != set(ROLES):
+        raise TypeError(f"a system registers exactly the roles {ROLES}, got {sorted(roles)}")
+    _SYSTEMS[physics] = roles
+
+
+def _generic(role: str):
+    def generic(p, *args):
+        raise TypeError(f"{role} is called from numba kernels only")
+
+    generic.__name__ = generic.__qualname__ = role
+
+    @overload(generic, jit_options={"error_model": "numpy"})
+    def _resolve(p, *args):
+        if isinstance(p, types.BaseNamedTuple) and p.instance_class in _SYSTEMS:
+            impl = _SYSTEMS[p.instance_class][role]
+            return lambda p, *args: impl(p, *args)
+        return None
+
+    return generic
+
+
+primitives = _generic("primitives")
+reconstruct = _generic("reconstruct")
+face_fluxes = _generic("face_fluxes")
+update = _generic("update")
+max_speed = _generic("max_speed")
+
+
+@njit(error_model="numpy")
+def advance(p, U, Unew, W, WL, WR, F, low, dt, dx, limiter, order, left, right, sign, inflow, out):
+    """Advance U (m x N, two ghost cells each side) by dt into Unew; add
+    dt (F_left - F_right) to ``inflow``; fill ``out`` (see :mod:`.status`)."""
+    m, N = U.shape
+    if (N < 6 or Unew.shape != U.shape or W.shape != U.shape or WL.shape != U.shape
+            or WR.shape != U.shape or F.shape[0] != m or F.shape[1] < N - 1 or low.shape[0] < N
+            or sign.shape[0] < m or inflow.shape[0] < m or out.shape[0] < st.OUT_TOTALS + m):
+        return st.BAD_SHAPE
+    fill_ghosts(U, left, right, sign)
+    primitives(p, U, W)
+    lam = dt / dx
+    flag = 0 if order == 2 else 1
+    for i in range(N):
+        low[i] = flag
+    code = st.OK
+    for attempt in range(MAX_ATTEMPTS):
+        mirror_flags(low, left, right)
+        reconstruct(p, U, W, WL, WR, low, lam, limiter)
+        face_fluxes(p, WL, WR, F, left, right)
+        if left == PERIODIC:
+            for v in range(m):
+                F[v, N - 2] = F[v, 2]
+        before = count_flags(low)
+        code = update(p, U, Unew, F, low, lam, dx, left, out)
+        if code == st.OK or order != 2 or count_flags(low) == before:
+            break
+    if code != st.OK:
+        return code
+    for v in range(m):
+        inflow[v] += dt * (F[v, 2] - F[v, N - 2])
+    out[st.OUT_DEMOTED] = count_flags(low) if order == 2 else 0
+    return st.OK
+
+
+def _entry_points(stamp: str):
+    @njit(cache=True, error_model="numpy")
+    def step(p, U, Unew, W, WL, WR, F, low, dt, dx, limiter, order, left, right, sign, inflow, out):
+        """:func:`advance` (compiled and cached once per system)."""
+        stamp  # noqa: B018 -- a closure constant, so part of numba's cache key
+        return advance(p, U, Unew, W, WL, WR, F, low, dt, dx, limiter, order, left, right, sign, inflow, out)
+
+    @njit(cache=True, error_model="numpy")
+    def speed(p, U, left):
+        """The largest wave speed of U (for the first time step)."""
+        stamp  # noqa: B018
+        return max_speed(p, U, left)
+
+    return step, speed
+
+
+step, speed = _entry_points(SOURCE_STAMP)
