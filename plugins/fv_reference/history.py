@@ -1,12 +1,13 @@
 """The conserved totals over time, in bounded memory.
 
-One row ``(t, values...)`` per recorded step in a preallocated array of
-``capacity`` rows. Every step is recorded until the array is full; then
-every other row is dropped and only every second step is recorded from
-then on (the stride doubles each time it fills), so a run of any length
-keeps between ``capacity / 2`` and ``capacity`` rows, evenly spaced in
-steps, with the first one; :meth:`finish` adds the last step if it was not
-recorded, so the final totals (what the drift checks use) are always there.
+Rows ``(t, values...)``, one per step (step 0 is the initial state), kept in
+a preallocated array of ``capacity`` rows. Every step is kept until the
+array is full; then every other row is dropped and only every second step is
+kept from then on (the stride doubles each time it fills), so a run of any
+length keeps between ``capacity / 2`` and ``capacity`` rows, evenly spaced
+in steps and starting with step 0; :meth:`rows` ends with the last step
+offered even if the stride skipped it, so the final totals (what the drift
+checks use) are always there.
 """
 
 from __future__ import annotations
@@ -21,36 +22,41 @@ class History:
         if capacity < 2 or capacity % 2:
             raise ValueError("the capacity of a history is an even number >= 2")
         self.data = np.empty((capacity, 1 + width))
-        self.rows = 0
-        self.stride = 1
-        self.step = 0          # index of the next step offered to record()
-        self.last_step = -1    # step of the last row kept
+        self.kept = 0          # rows of data in use
+        self.stride = 1        # steps between kept rows
+        self.offered = 0       # steps offered so far (the next one is step `offered`)
+        self.last = None       # the last row offered
+        self.last_kept = -1    # its step, if it was kept
 
-    def record(self, t: float, values: np.ndarray) -> None:
-        """Offer the totals after step ``self.step`` (t = 0: the initial ones)."""
-        step = self.step
-        self.step += 1
-        if step % self.stride:
+    def extend(self, block: np.ndarray) -> None:
+        """Offer the rows of the next ``len(block)`` steps."""
+        if len(block) == 0:
             return
-        if self.rows == len(self.data):
-            kept = self.data[::2].copy()
-            self.rows = len(kept)
-            self.data[:self.rows] = kept
-            self.stride *= 2
-            if step % self.stride:
+        first = self.offered
+        self.offered += len(block)
+        self.last = block[-1].copy()
+        steps = np.arange(first, self.offered)
+        while True:
+            take = np.nonzero(steps % self.stride == 0)[0]
+            room = len(self.data) - self.kept
+            n = min(len(take), room)
+            self.data[self.kept:self.kept + n] = block[take[:n]]
+            self.kept += n
+            if n:
+                self.last_kept = int(steps[take[n - 1]])
+            if n == len(take):
                 return
-        self.data[self.rows, 0] = t
-        self.data[self.rows, 1:] = values
-        self.rows += 1
-        self.last_step = step
+            self.data[:len(self.data) // 2] = self.data[::2].copy()
+            self.kept = len(self.data) // 2
+            self.stride *= 2
+            steps, block = steps[take[n]:], block[take[n]:]
 
-    def finish(self, t: float, values: np.ndarray) -> np.ndarray:
-        """The rows kept, ending with the last step offered (its ``t`` and ``values``)."""
-        if self.step and self.last_step != self.step - 1:
-            if self.rows == len(self.data):
-                self.rows -= 1  # the last row gives way to the final state
-            self.data[self.rows, 0] = t
-            self.data[self.rows, 1:] = values
-            self.rows += 1
-            self.last_step = self.step - 1
-        return self.data[:self.rows]
+    def rows(self) -> np.ndarray:
+        """The rows kept, ending with the last step offered."""
+        if self.last is not None and self.last_kept != self.offered - 1:
+            if self.kept == len(self.data):
+                self.kept -= 1  # the last row kept gives way to the final state
+            self.data[self.kept] = self.last
+            self.kept += 1
+            self.last_kept = self.offered - 1
+        return self.data[:self.kept]

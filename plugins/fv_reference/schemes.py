@@ -3,8 +3,9 @@ system's physics (see :mod:`.stepper`), calls the step kernel once per time
 step, and turns conserved averages into the primitive fields of a Result.
 
 Every scheme has ``rows`` (the conserved totals, in row order),
-``max_speed(U)``, ``step(U, Unew, dt, inflow, out) -> status`` and
-``fields(U) -> {field: interior values}``.
+``max_speed(U)``, ``march(U, inflow, out, clock, rows, max_steps,
+dt_collapse) -> status`` (many steps), ``step(U, Unew, dt, inflow, out) ->
+status`` (one) and ``fields(U) -> {field: interior values}``.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ class _Scheme:
         self.WR = np.zeros((m, N))
         self.F = np.zeros((m, N))
         self.low = np.zeros(N, dtype=np.int64)
+        self.scratch = np.zeros((m, N))  # the new state of a step
         self.sign = np.ones(m)  # ghost mirror signs: the velocity rows flip at a wall
         self.physics = None
 
@@ -41,6 +43,12 @@ class _Scheme:
 
     def max_speed(self, U):
         return stepper.speed(self.physics, U, self.left)
+
+    def march(self, U, inflow, out, clock, rows, max_steps, dt_collapse):
+        """Steps in one kernel call (see :func:`.stepper.run_steps`); U holds the state reached."""
+        return stepper.march(self.physics, U, self.scratch, self.W, self.WL, self.WR, self.F, self.low, self.dx,
+                             self.limiter, self.order, self.left, self.right, self.sign, inflow, out, clock, rows,
+                             max_steps, dt_collapse)
 
     def step(self, U, Unew, dt, inflow, out):
         return stepper.step(self.physics, U, Unew, self.W, self.WL, self.WR, self.F, self.low, dt, self.dx,

@@ -1,5 +1,7 @@
-"""The ``fv-reference`` solver: orchestration of the time loop (plain Python,
-one kernel call per step).
+"""The ``fv-reference`` solver: set-up, the time limit, the history and the
+Result in plain Python; the steps themselves in blocks of hundreds per
+kernel call (:func:`.stepper.run_steps`: a call per step would cost more
+than the step at a thousand cells).
 
 Time step: ``dt = cfl dx / s_max`` with ``s_max`` the largest wave speed of
 the current state (adaptive), or the fixed ``dt`` parameter; the last step is
@@ -21,7 +23,6 @@ is a failed Result with the last valid state and the time of the failing step.
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -38,6 +39,8 @@ from .schemes import SCHEMES
 
 DT_COLLAPSE = 1e-12  # relative to t_end: an adaptive step below this is a failure
 MAX_STEPS = 10 ** 7  # a run needing more steps fails at once (at 1e3 cells: hours)
+BLOCK_STEPS = 4096         # steps per kernel call at most ...
+BLOCK_CELL_STEPS = 1 << 20  # ... and about this many cell-steps (10-40 ms between time-limit checks)
 
 
 class FVReference(pmbench.Solver):
@@ -67,61 +70,56 @@ class FVReference(pmbench.Solver):
         t_end = float(case.run.t_end)
         fixed_dt = float(params["dt"])
         U = initial_state(case, edges)
-        Unew = U.copy()
         scheme = SCHEMES[case.equations](case, n, params, U)
         m = len(scheme.rows)
-        dx = scheme.dx
-        cfl = float(params["cfl"])
         out = np.zeros(st.OUT_TOTALS + 2 * m)  # the kernels' output; the last m entries:
         inflow = out[st.OUT_TOTALS + m:]          # the cumulative inflow, a view the kernels add to
-        record = out[st.OUT_TOTALS:]              # what the history keeps: m totals, m inflows
-        out[st.OUT_TOTALS:st.OUT_TOTALS + m] = U[:, GHOSTS:GHOSTS + n].sum(axis=1) * dx
+        out[st.OUT_TOTALS:st.OUT_TOTALS + m] = U[:, GHOSTS:GHOSTS + n].sum(axis=1) * scheme.dx
         history = History(2 * m)
-        history.record(0.0, record)
-        smax = scheme.max_speed(U)
-        t, steps, demoted, cfl_max = 0.0, 0, 0, 0.0
+        history.extend(np.concatenate(([0.0], out[st.OUT_TOTALS:]))[None, :])
+        clock = np.zeros(st.CLOCK_SIZE)
+        clock[st.CLOCK_T_END] = t_end
+        clock[st.CLOCK_DT_FIXED] = fixed_dt
+        clock[st.CLOCK_CFL] = float(params["cfl"])
+        clock[st.CLOCK_SPEED] = scheme.max_speed(U)
+        block = np.empty((max(1, min(BLOCK_STEPS, BLOCK_CELL_STEPS // n)), 1 + 2 * m))
 
-        def failed(reason):
-            record[:m] = U[:, GHOSTS:GHOSTS + n].sum(axis=1) * dx  # the last valid state's totals
-            return pmbench.Result(t=t, x=centres, fields=scheme.fields(U), status="failed", reason=reason,
-                                  steps=steps, events={"first_order_cells": demoted},
-                                  history=self._history(scheme, history.finish(t, record)), cell_edges=edges)
+        def result(status="ok", reason=""):
+            steps = int(clock[st.CLOCK_STEPS])
+            return pmbench.Result(
+                t=float(clock[st.CLOCK_T]), x=centres, fields=scheme.fields(U), status=status, reason=reason,
+                steps=steps, events={"first_order_cells": int(clock[st.CLOCK_DEMOTED])},
+                history=self._history(scheme, history.rows()), cell_edges=edges,
+                diagnostics={"cfl_max": float(clock[st.CLOCK_CFL_MAX])} if status == "ok" else {})
 
         if fixed_dt > 0 and t_end / fixed_dt > MAX_STEPS:
-            return failed(f"the fixed dt = {fixed_dt:.3g} needs {t_end / fixed_dt:.3g} steps to reach "
-                          f"t_end = {t_end:g}, more than {MAX_STEPS:.0e}, at t = 0")
+            return result("failed", f"the fixed dt = {fixed_dt:.3g} needs {t_end / fixed_dt:.3g} steps to reach "
+                                    f"t_end = {t_end:g}, more than {MAX_STEPS:.0e}, at t = 0")
         t0 = time.perf_counter()
-        while t < t_end:
-            pmbench.check_time(t)
-            dt = fixed_dt if fixed_dt > 0 else (cfl * dx / smax if smax > 0 else math.inf)
-            last = t + dt * (1.0 + 1e-9) >= t_end  # no sliver of a last step
-            if last:
-                dt = t_end - t
-            elif fixed_dt == 0 and dt < DT_COLLAPSE * t_end:
-                return failed(f"time step collapsed (dt = {dt:.3g}) at t = {t:.6g}")
-            elif steps + (t_end - t) / dt > MAX_STEPS:
-                return failed(f"the time step dt = {dt:.3g} would need more than {MAX_STEPS:.0e} steps "
-                              f"to reach t_end = {t_end:g}, at t = {t:.6g}")
-            code = scheme.step(U, Unew, dt, inflow, out)
+        while clock[st.CLOCK_T] < t_end:
+            pmbench.check_time(float(clock[st.CLOCK_T]))
+            before = int(clock[st.CLOCK_STEPS])
+            code = scheme.march(U, inflow, out, clock, block, MAX_STEPS, DT_COLLAPSE * t_end)
+            history.extend(block[:int(clock[st.CLOCK_STEPS]) - before])
             if code != st.OK:
-                where = int(out[st.OUT_BAD_CELL])
-                at = f" in the cell at x = {centres[where]:.6g}" if 0 <= where < n else ""
-                return failed(f"{st.REASONS.get(code, 'step failed')}{at} at t = {t + dt:.6g}")
-            cfl_max = max(cfl_max, dt * smax / dx)
-            U, Unew = Unew, U
-            t = t_end if last else t + dt
-            steps += 1
-            smax = out[st.OUT_SPEED]
-            demoted += int(out[st.OUT_DEMOTED])
-            history.record(t, record)
+                return result("failed", self._reason(code, clock, out, centres))
         loop_s = time.perf_counter() - t0
-        return pmbench.Result(
-            t=t_end, x=centres, fields=scheme.fields(U), steps=steps,
-            events={"first_order_cells": demoted},
-            history=self._history(scheme, history.finish(t, record)), cell_edges=edges,
-            diagnostics={"cfl_max": cfl_max,
-                         "ns_per_cell_step": 1e9 * loop_s / (n * steps) if steps else float("nan")},
-        )
+        res = result()
+        steps = res.steps
+        res.diagnostics["ns_per_cell_step"] = 1e9 * loop_s / (n * steps) if steps else float("nan")
+        return res
+
+    @staticmethod
+    def _reason(code, clock, out, centres):
+        t, dt = float(clock[st.CLOCK_T]), float(clock[st.CLOCK_DT])
+        if code == st.DT_COLLAPSED:
+            return f"time step collapsed (dt = {dt:.3g}) at t = {t:.6g}"
+        if code == st.TOO_MANY_STEPS:
+            return (f"the time step dt = {dt:.3g} would need more than {MAX_STEPS:.0e} steps to reach "
+                    f"t_end = {clock[st.CLOCK_T_END]:g}, at t = {t:.6g}")
+        where = int(out[st.OUT_BAD_CELL])
+        at = f" in the cell at x = {centres[where]:.6g}" if 0 <= where < len(centres) else ""
+        return f"{st.REASONS.get(code, 'step failed')}{at} at t = {t + dt:.6g}"
 
     @staticmethod
     def _history(scheme, rows):

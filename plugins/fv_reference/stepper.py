@@ -1,5 +1,6 @@
-"""The one MUSCL-Hancock step driver that every system shares, and the two
-compiled entry points the schemes call: :data:`step` and :data:`speed`.
+"""The one MUSCL-Hancock step driver that every system shares, the time loop
+over it, and the compiled entry points the schemes call: :data:`march`,
+:data:`step` and :data:`speed`.
 
 A system is a ``NamedTuple`` type, its *physics* (constants such as gamma or
 g, per-face data such as the velocity of the continuity equation),
@@ -24,7 +25,13 @@ state arrays ``[m, N]`` with two ghost columns at each end):
 rounds of reconstruction, fluxes and update, each round redoing the step with
 the cells flagged by the last one piecewise constant (the positivity
 fallback); then the boundary inflow ``dt (F_left - F_right)`` and the outputs
-(see :mod:`.status`).
+(see :mod:`.status`). :func:`run_steps` repeats it: the time step (fixed,
+or ``cfl dx / s_max`` of the current state, the last one shortened to land on
+``t_end``), the step, the history row, until ``t_end``, a failure, or as many
+steps as the history block has rows. The solver calls it once per block
+(hundreds of steps), not once per step: a call from Python with these
+seventeen arguments costs 2-3 us (the physics NamedTuple alone about 1 us),
+more than half of a whole quartic step at 1000 cells.
 
 How the roles reach the driver, and why so: :func:`advance` calls generic
 functions (``primitives(p, ...)``, ...) that numba resolves through
@@ -52,6 +59,7 @@ the recompilation).
 from __future__ import annotations
 
 import hashlib
+import math
 from pathlib import Path
 
 from numba import njit, types
@@ -144,11 +152,70 @@ def advance(p, U, Unew, W, WL, WR, F, low, dt, dx, limiter, order, left, right, 
     return st.OK
 
 
+@njit(error_model="numpy")
+def run_steps(p, U, Unew, W, WL, WR, F, low, dx, limiter, order, left, right, sign, inflow, out, clock, rows,
+              max_steps, dt_collapse):
+    """Up to ``rows.shape[0]`` steps from ``clock[CLOCK_T]`` towards ``clock[CLOCK_T_END]``
+    (``clock``: see :mod:`.status`); after the i-th, ``rows[i] = (t, totals,
+    inflows)``. An adaptive dt below ``dt_collapse``, or one that would need
+    more than ``max_steps`` steps in all, stops it (DT_COLLAPSED,
+    TOO_MANY_STEPS), as does a failed step (its status). U holds the last
+    valid state on return, Unew is scratch."""
+    m = U.shape[0]
+    t = clock[st.CLOCK_T]
+    t_end = clock[st.CLOCK_T_END]
+    fixed_dt = clock[st.CLOCK_DT_FIXED]
+    cur = U
+    nxt = Unew
+    code = st.OK
+    taken = 0
+    for i in range(rows.shape[0]):
+        if t >= t_end:
+            break
+        smax = clock[st.CLOCK_SPEED]
+        dt = fixed_dt if fixed_dt > 0 else (clock[st.CLOCK_CFL] * dx / smax if smax > 0 else math.inf)
+        last = t + dt * (1.0 + 1e-9) >= t_end  # no sliver of a last step
+        if last:
+            dt = t_end - t
+        clock[st.CLOCK_DT] = dt
+        if not last and fixed_dt == 0 and dt < dt_collapse:
+            code = st.DT_COLLAPSED
+            break
+        if not last and clock[st.CLOCK_STEPS] + (t_end - t) / dt > max_steps:
+            code = st.TOO_MANY_STEPS
+            break
+        code = advance(p, cur, nxt, W, WL, WR, F, low, dt, dx, limiter, order, left, right, sign, inflow, out)
+        if code != st.OK:
+            break
+        cur, nxt = nxt, cur
+        taken += 1
+        t = t_end if last else t + dt
+        clock[st.CLOCK_T] = t
+        clock[st.CLOCK_CFL_MAX] = max(clock[st.CLOCK_CFL_MAX], dt * smax / dx)
+        clock[st.CLOCK_STEPS] += 1
+        clock[st.CLOCK_SPEED] = out[st.OUT_SPEED]
+        clock[st.CLOCK_DEMOTED] += out[st.OUT_DEMOTED]
+        rows[i, 0] = t
+        for j in range(2 * m):
+            rows[i, 1 + j] = out[st.OUT_TOTALS + j]
+    if taken % 2 == 1:
+        U[:, :] = cur
+    return code
+
+
 def _entry_points(stamp: str):
     @njit(cache=True, error_model="numpy")
-    def step(p, U, Unew, W, WL, WR, F, low, dt, dx, limiter, order, left, right, sign, inflow, out):
-        """:func:`advance` (compiled and cached once per system)."""
+    def march(p, U, Unew, W, WL, WR, F, low, dx, limiter, order, left, right, sign, inflow, out, clock, rows,
+              max_steps, dt_collapse):
+        """:func:`run_steps` (compiled and cached once per system)."""
         stamp  # noqa: B018 -- a closure constant, so part of numba's cache key
+        return run_steps(p, U, Unew, W, WL, WR, F, low, dx, limiter, order, left, right, sign, inflow, out,
+                         clock, rows, max_steps, dt_collapse)
+
+    @njit(cache=True, error_model="numpy")
+    def step(p, U, Unew, W, WL, WR, F, low, dt, dx, limiter, order, left, right, sign, inflow, out):
+        """One :func:`advance` (for timing the step alone)."""
+        stamp  # noqa: B018
         return advance(p, U, Unew, W, WL, WR, F, low, dt, dx, limiter, order, left, right, sign, inflow, out)
 
     @njit(cache=True, error_model="numpy")
@@ -157,7 +224,7 @@ def _entry_points(stamp: str):
         stamp  # noqa: B018
         return max_speed(p, U, left)
 
-    return step, speed
+    return march, step, speed
 
 
-step, speed = _entry_points(SOURCE_STAMP)
+march, step, speed = _entry_points(SOURCE_STAMP)
