@@ -79,7 +79,8 @@ def reconstruct(p, U, W, WL, WR, low, lam, limiter):
             ql = hl * ul
             qr = hr * ur
             dm = 0.5 * lam * (ql - qr)
-            dq = 0.5 * lam * (ql * ul + 0.5 * g * hl * hl - qr * ur - 0.5 * g * hr * hr)
+            # grouped as differences, so that a mirror ghost gets exactly -dq (walls stay impermeable)
+            dq = 0.5 * lam * ((ql * ul - qr * ur) + 0.5 * g * (hl * hl - hr * hr))
             hl2 = hl + dm
             hr2 = hr + dm
             if hl2 > dry and hr2 > dry and hl2 >= 0.5 * hl and hr2 >= 0.5 * hr:
