@@ -1,14 +1,19 @@
 """Cost of the finite-volume baseline ``fv-reference``.
 
-* Whole solves of Sod at 800 and 3200 cells (issue 8; the established code,
-  PyClaw with the MC limiter, takes 0.034 s and 0.40 s on this machine, i.e.
-  79 ns per cell per step at 3200 cells).
+* Whole solves (one warm-up round, so numba compilation is never timed): the
+  scalar Burgers shock at 3200 cells and the quartic bump at 1000, Sod at 800
+  and 3200, the wet dam break at 800. The established code, PyClaw 5.14
+  (classic Clawpack, Roe solvers, MC limiter), took on this machine (median of
+  7 runs alternating with fv-reference, claw.run() alone): burgers-shock
+  3200 ~30 ns per cell-step, sod 800 0.034 s, sod 3200 0.40 s, dam-break-wet
+  800 0.018 s.
 * One MUSCL-Hancock + HLLC step of the Euler kernel at 2^17 cells (the kernel
   alone) on a flow that varies in every cell (no constant states whose
   branches predict well, as most of Sod's cells are).
 
 ``extra_info``: n, steps, particle_steps_per_s (cell-steps per second),
-ns_per_cell_step, and the run's density error l1_rho. No assertion on time.
+ns_per_cell_step, and the run's L1 error of every field (``l1_<field>``).
+No assertion on time.
 """
 
 from __future__ import annotations
@@ -30,11 +35,13 @@ ACTIVE_FLOW = {
                 "p": "1 + 0.1*sin(2*pi*24*x)"},
     "run": {"t_end": 1.0, "resolutions": [100]},
 }
+WHOLE_SOLVES = [("burgers-shock", 3200), ("quartic-bump", 1000), ("sod", 800), ("sod", 3200),
+                ("dam-break-wet", 800)]
 
 
-@pytest.mark.parametrize("n", [800, 3200])
-def test_sod_whole_solve(benchmark, n):
-    res, _ = bench_solve(benchmark, "sod", SOLVER, n, rounds=5 if n <= 800 else 3)
+@pytest.mark.parametrize("case,n", WHOLE_SOLVES)
+def test_whole_solve(benchmark, case, n):
+    res, _ = bench_solve(benchmark, case, SOLVER, n, rounds=3 if n >= 3200 else 7)
     seconds = fastest_seconds(benchmark, res.wall_s)
     benchmark.extra_info.update(ns_per_cell_step=1e9 * seconds / (n * res.steps))
 

@@ -17,9 +17,14 @@ import pytest
 import pmbench
 from pmbench.models.fluxes import Flux
 from pmbench_plugins.fv_reference.grid import cell_edges, initial_state
-from pmbench_plugins.fv_reference import kernels_scalar, stepper
+from pmbench.exact.shallow_water import ShallowWaterRiemann, WaterState, star_depth
+from pmbench_plugins.fv_reference import kernels_continuity, kernels_euler, kernels_scalar, kernels_shallow_water
+from pmbench_plugins.fv_reference import solver as fv_solver
+from pmbench_plugins.fv_reference import stepper
+from pmbench_plugins.fv_reference.history import History
 from pmbench_plugins.fv_reference.limiters import LIMITERS, limited_slope
-from pmbench_plugins.fv_reference.riemann import godunov_scalar
+from pmbench_plugins.fv_reference.riemann import godunov_concave, godunov_convex, godunov_scalar
+from pmbench_plugins.fv_reference.riemann_shallow_water import exact_flux, hll_flux
 from pmbench_plugins.fv_reference.scalar_points import critical_points, speed_extremum_points
 
 SOLVER = "fv-reference"
@@ -49,6 +54,32 @@ def test_registered_with_its_parameters():
     assert set(solver.parameters["limiter"].choices) == {"mc", "minmod", "vanleer"}
     assert solver.parameters["cfl"].default == 0.9
     assert solver.parameters["dt"].default == 0.0
+    assert solver.parameters["flux"].default == "exact"
+    assert set(solver.parameters["flux"].choices) == {"exact", "hll"}
+
+
+def test_one_step_driver_serves_the_four_systems():
+    # Each system is a physics type registered with all five roles of the
+    # shared driver; a registration missing a role is refused.
+    physics = {kernels_euler.EulerPhysics, kernels_shallow_water.ShallowWaterPhysics,
+               kernels_scalar.ScalarPhysics, kernels_continuity.ContinuityPhysics}
+    assert physics <= set(stepper._SYSTEMS)
+    for roles in stepper._SYSTEMS.values():
+        assert set(roles) == set(stepper.ROLES)
+    with pytest.raises(TypeError):
+        stepper.register(tuple, primitives=None)
+
+
+def test_cached_steps_are_keyed_by_every_source_they_inline():
+    # numba keys a cached function by its own file only; the entry points close
+    # over a hash of every module of the package and of the flux models, so an
+    # edit anywhere reaches the cache key (a stale step would survive otherwise).
+    package = {p.name for p in stepper.SOURCE_FILES[0].parent.glob("*.py")}
+    assert package <= {p.name for p in stepper.SOURCE_FILES}
+    assert "fluxes.py" in {p.name for p in stepper.SOURCE_FILES}
+    for entry in (stepper.march, stepper.step, stepper.speed):
+        assert stepper.SOURCE_STAMP in [c.cell_contents for c in entry.py_func.__closure__]
+    assert stepper.source_stamp(stepper.SOURCE_FILES[:-1]) != stepper.SOURCE_STAMP
 
 
 # --- building blocks -------------------------------------------------------------
@@ -102,6 +133,21 @@ def test_godunov_flux_is_the_extremum_of_f_between_the_states(name, a, lo, hi):
         # and it is attained exactly: at an end point or at a root of f' inside
         inside = [c for c in crit if min(ul, ur) < c < max(ul, ur)]
         assert got in [float(flux.f(v)) for v in (ul, ur, *inside)]
+
+
+@pytest.mark.parametrize("name,lo,hi", [("burgers", -2.0, 2.0), ("quartic", -1.5, 1.5), ("lwr", -0.5, 1.5)])
+def test_closed_form_godunov_flux_is_the_general_extremum(name, lo, hi):
+    # A convex flux with its one critical point c: min over [uL, uR] is f at the
+    # point of the interval nearest to c, max at an end point (concave: the
+    # other way round). Both forms pick the same f value; the floats agree
+    # unless f is not monotone to the last ulp near c (4 eps |F|).
+    flux = Flux(name)
+    crit = critical_points(flux, lo, hi)
+    closed = godunov_convex if flux.shape == "convex" else godunov_concave
+    rng = np.random.default_rng(7)
+    for ul, ur in rng.uniform(lo, hi, size=(2000, 2)):
+        general = godunov_scalar(flux.kind, flux.a, ul, ur, crit)
+        assert abs(closed(flux.kind, flux.a, ul, ur, crit[0]) - general) <= 4 * EPS * max(abs(general), 1e-300)
 
 
 def test_nonconvex_time_step_sees_the_speed_between_the_states():
@@ -241,12 +287,115 @@ def test_fixed_dt_lands_on_t_end():
 
 # --- shallow water -----------------------------------------------------------------
 
+def _flux_of_state(h, u, g):
+    return np.array([h * u, h * u * u + 0.5 * g * h * h])
+
+
+def test_exact_shallow_water_flux_is_the_flux_of_the_exact_riemann_solution():
+    # Against pmbench's exact Riemann solver (safeguarded Newton to 1e-14,
+    # written independently) sampled at x/t = 0: wet | wet of every wave
+    # pattern (transonic fans included), dry sides and dry middles. Both roots
+    # are converged to ~1e-14 relative, so the fluxes agree to 1e-12 of their
+    # scale (margin 100); weak jumps (below 1e-5) take the two-rarefaction depth,
+    # exact to 1e-16 (see riemann_shallow_water).
+    g = 9.81
+    rng = np.random.default_rng(11)
+    cases = []
+    for _ in range(3000):
+        hl, hr = 10 ** rng.uniform(-2, 1, 2)
+        ul, ur = rng.normal(0.0, 3.0, 2)
+        kind = rng.integers(6)
+        if kind == 1:
+            hr, ur = hl * (1 + 1e-6 * rng.normal()), ul + 1e-6 * rng.normal()  # weak waves
+        elif kind == 2:
+            hr = 0.0  # dry right
+        elif kind == 3:
+            hl = 0.0  # dry left
+        elif kind == 4:
+            ul, ur = -abs(ul) - 2 * math.sqrt(g * hl), abs(ur) + 2 * math.sqrt(g * hr)  # dry middle
+        cases.append((hl, ul, hr, ur))
+    for hl, ul, hr, ur in cases:
+        exact = ShallowWaterRiemann({"h": hl, "u": ul}, {"h": hr, "u": ur}, g).sample(np.array([0.0]), 1.0)
+        want = _flux_of_state(float(exact["h"][0]), float(exact["u"][0]), g)
+        got = np.array(exact_flux(hl, ul, hr, ur, g, 0.0))
+        scale = 1.0 + np.abs(_flux_of_state(hl, ul, g)).max() + np.abs(_flux_of_state(hr, ur, g)).max()
+        assert np.abs(got - want).max() <= 1e-12 * scale, (hl, ul, hr, ur, got, want)
+
+
+def test_weak_shocks_take_the_two_rarefaction_depth_to_third_order():
+    # With h = h_K (1 + d) the shock branch c_K (d - d^2/4 + 7 d^3/32) and the
+    # rarefaction branch c_K (d - d^2/4 + 4 d^3/32) differ by (3/32) c_K d^3, so
+    # the two-rarefaction depth h_0 misses h* by <= (3/32) s^3 (1 + O(s)) with
+    # s = h_0 / min(h_L, h_R) - 1 (two shocks): at s <= 1e-5, below 1e-16. Here
+    # at s in [1e-3, 1e-2], where the error is far above the reference's
+    # 1e-14 tolerance; 1.2 allows the O(s) term.
+    g = 1.0
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        hl = 1.0 + rng.random()
+        s_target = 10 ** rng.uniform(-3, -2)
+        hr = hl * (1 + s_target * rng.normal())
+        ul = rng.normal()
+        ur = ul - 2 * s_target * math.sqrt(g * hl) * abs(rng.normal())  # compressive: shocks
+        cl, cr = math.sqrt(g * hl), math.sqrt(g * hr)
+        h0 = (0.5 * (cl + cr) - 0.25 * (ur - ul)) ** 2 / g
+        s = h0 / min(hl, hr) - 1
+        if s <= 0:
+            continue
+        hs = star_depth(WaterState(hl, ul, cl), WaterState(hr, ur, cr), g)
+        assert abs(h0 - hs) / hs <= 1.2 * (3 / 32) * s ** 3 + 1e-14
+
+
+def test_shallow_water_fluxes_are_consistent_and_walls_impermeable():
+    # F(U, U) is the physical flux (consistency, exactly: no wave), and between
+    # a state and its mirror image (a wall) the mass flux is zero exactly: the
+    # solution is symmetric, u* = 0 in floating point too.
+    g = 9.81
+    rng = np.random.default_rng(3)
+    for h, u in zip(10 ** rng.uniform(-3, 1, 500), rng.normal(0, 3, 500)):
+        np.testing.assert_array_equal(exact_flux(h, u, h, u, g, 0.0), _flux_of_state(h, u, g))
+        assert exact_flux(h, u, h, -u, g, 0.0)[0] == 0.0
+        assert exact_flux(h, -u, h, u, g, 0.0)[0] == 0.0
+        assert hll_flux(h, u, h, -u, g, 0.0)[0] == 0.0
+
 def test_wet_dam_break_accuracy():
-    # Requirement of issue 8: depth L1 <= 4e-3 at 800 cells. Conservation:
-    # round-off with the boundary inflow accounted.
+    # Requirements: no less accurate than PyClaw 5.14 (Roe, MC limiter) at 800
+    # cells, depth L1 3.64e-3 (measured on this machine); issue 8's 4e-3 with
+    # the HLL flux. Conservation: round-off with the boundary inflow accounted.
     res, err = run("dam-break-wet", 800)
-    assert err["l1_h"] <= 4e-3
+    assert err["l1_h"] <= 3.64e-3
     assert abs(err["drift_mass"]) <= roundoff(res) and abs(err["drift_momentum"]) <= roundoff(res)
+    res, err = run("dam-break-wet", 800, flux="hll")
+    assert err["l1_h"] <= 4e-3
+
+
+def test_wet_dam_break_converges_at_first_order():
+    # A bore and the kinks of a fan: a TVD scheme is first order in L1 there
+    # (the captured bore spans a fixed number of cells). The bore's position
+    # within its cell makes single errors scatter by up to ~1.5x, which over a
+    # factor 32 in n moves the fitted slope by <= log(1.5)/log(32) ~ 0.12: >= 0.85.
+    frame = pmbench.convergence("dam-break-wet", SOLVER, [100, 200, 400, 800, 1600, 3200])
+    assert (frame["status"] == "ok").all()
+    assert frame.attrs["order"]["h"] >= 0.85
+
+
+def test_closed_basin_keeps_its_water():
+    # The wet dam break between two walls until t = 10 (bores reflect several
+    # times): the ghost is the mirror image of the edge cell, the reconstruction
+    # is mirror-symmetric in floating point, so the wall's Riemann problem is
+    # symmetric and its mass flux zero exactly (no inflow); the mass is then
+    # constant to round-off. The momentum changes only by the wall pressure
+    # impulse, which the inflow history accounts.
+    basin = {"name": "basin", "title": "dam break in a closed basin", "equations": "shallow_water",
+             "parameters": {"g": 1.0}, "domain": {"x": [-5.0, 5.0], "boundary": "reflective"},
+             "initial": {"kind": "riemann", "x0": 0.0, "left": {"h": 2.0, "u": 0.0}, "right": {"h": 1.0, "u": 0.0}},
+             "run": {"t_end": 10.0, "resolutions": [200]}}
+    res = pmbench.solve(pmbench.load_case(basin), SOLVER, 200)
+    assert res.ok, res.reason
+    h = res.history
+    assert (h["inflow_mass"] == 0).all()
+    assert abs(h["mass"].iloc[-1] - h["mass"].iloc[0]) <= roundoff(res) * h["mass"].iloc[0]
+    assert abs(h["momentum"].iloc[-1] - h["inflow_momentum"].iloc[-1]) <= roundoff(res) * h["mass"].iloc[0]
 
 
 def test_dry_dam_break_keeps_depth_non_negative():
@@ -262,6 +411,8 @@ def test_dry_dam_break_keeps_depth_non_negative():
     assert np.all(np.isfinite(res.fields["u"]))
     assert err_c["l1_h"] / err["l1_h"] >= 4 ** 0.9
     assert abs(err["drift_mass"]) <= roundoff(res)
+    hll, _ = run("dam-break-dry", 800, flux="hll")  # positive as well
+    assert hll.fields["h"].min() >= 0.0
 
 
 # --- scalar laws -------------------------------------------------------------------
@@ -277,6 +428,14 @@ def test_burgers_shock_is_captured_within_a_few_cells(n):
     res, err = run("burgers-shock", n)
     dx = 2.0 / n
     assert 0.05 * dx <= err["l1_u"] <= 0.5 * dx
+
+
+def test_burgers_shock_error_is_first_order():
+    # At every n divisible by 8 the shock ends on a cell face, so the captured
+    # profile is the same in cell units and L1 = (constant) dx: order 1, up to
+    # the small change of the profile with the shock's sub-cell path (0.1).
+    frame = pmbench.convergence("burgers-shock", SOLVER, [200, 400, 800, 1600])
+    assert abs(frame.attrs["order"]["u"] - 1.0) <= 0.1
 
 
 @pytest.mark.parametrize("n", [100, 200])
@@ -323,6 +482,58 @@ def test_continuity_is_second_order_and_first_order_when_asked():
     assert second.attrs["order"]["rho"] >= 1.8
     assert abs(first.attrs["order"]["rho"] - 1.0) <= 0.1
     assert second["drift_mass"].abs().max() <= 10 * EPS * (200 + 200)
+
+
+# --- the time loop ---------------------------------------------------------------------
+
+def test_hostile_time_steps_fail_at_once_as_results():
+    # A fixed dt that needs more than MAX_STEPS steps, an adaptive one that would
+    # at its speed, and one below the collapse threshold: each a failed result
+    # at t = 0 with the reason, no step taken, one history row (bounded memory).
+    for params, words in [({"dt": 1e-300}, "needs 2e+299 steps"), ({"dt": 1e-8}, "more than 1e+07"),
+                          ({"cfl": 1e-6}, "would need more than 1e+07 steps"), ({"cfl": 1e-300}, "collapsed")]:
+        res = pmbench.solve("sod", SOLVER, 200, **params)
+        assert res.status == "failed" and words in res.reason and res.reason.endswith("at t = 0")
+        assert res.steps == 0 and len(res.history) == 1
+
+
+def test_history_stays_bounded_and_evenly_spaced():
+    # Capacity 8: every step until full, then every 2nd, 4th, ... step; always
+    # step 0 and the last step offered; never more than 8 rows.
+    hist = History(1, capacity=8)
+    offered = 0
+    rng = np.random.default_rng(0)
+    while offered < 1000:
+        k = int(rng.integers(1, 40))
+        steps = np.arange(offered, offered + k, dtype=float)
+        hist.extend(np.column_stack([steps, -steps]))
+        offered += k
+    rows = hist.rows()
+    kept = rows[:, 0].astype(int)
+    assert len(rows) <= 8 and kept[0] == 0 and kept[-1] == offered - 1
+    assert np.all(rows[:, 1] == -rows[:, 0])
+    stride = kept[1] - kept[0]
+    assert np.all(np.diff(kept[:-1]) == stride) and stride >= offered / 8
+
+
+def test_blocks_and_a_thinned_history_leave_the_result_unchanged(monkeypatch):
+    # The steps run in blocks per kernel call: blocks of 1 or 3 steps must give
+    # the same state and totals to the bit. A history thinned to 16 rows keeps
+    # t = 0 and the last step, so the drift is the same to the bit too.
+    ref, err_ref = run("sod", 200)
+    for cells_per_block in (200, 600):
+        monkeypatch.setattr(fv_solver, "BLOCK_CELL_STEPS", cells_per_block)
+        res, _ = run("sod", 200)
+        assert res.steps == ref.steps
+        for f in ref.fields:
+            np.testing.assert_array_equal(res.fields[f], ref.fields[f])
+        np.testing.assert_array_equal(res.history.to_numpy(), ref.history.to_numpy())
+    monkeypatch.setattr(fv_solver, "BLOCK_CELL_STEPS", 1 << 20)
+    monkeypatch.setattr(fv_solver, "History", lambda width: History(width, capacity=16))
+    res, err = run("sod", 200)
+    assert len(res.history) <= 16 and res.history["t"].iloc[0] == 0.0 and res.history["t"].iloc[-1] == 0.2
+    for k in ("mass", "momentum", "energy"):
+        assert err[f"drift_{k}"] == err_ref[f"drift_{k}"]
 
 
 def test_result_is_a_grid_result_with_cell_averages():

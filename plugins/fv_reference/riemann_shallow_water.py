@@ -9,21 +9,18 @@ between a left state ``(h_L, u_L)`` and a right state ``(h_R, u_R)``; a depth
   c_K)`` for ``h <= h_K`` (rarefaction) and ``(h - h_K) sqrt(g/2 (1/h +
   1/h_K))`` for ``h > h_K`` (shock); ``u* = (u_L + u_R)/2 + (f_R(h*) -
   f_L(h*))/2``. ``f`` is increasing and concave, so Newton's method from the
-  two-rarefaction depth ``h_0 = ((c_L + c_R)/2 - (u_R - u_L)/4)^2 / g`` converges
-  from below after its first step,
-  quadratically: once a step is below ``1e-8 h``
-  the error left, ``|f''/(2 f')| step^2`` with ``|h f''/(2 f')| <= 1/4`` on
-  a rarefaction branch and smaller on a shock branch, is round-off. ``h_0`` is
-  exact when ``h_0 <= min(h_L, h_R)`` (two rarefactions) and exact to
-  round-off for shocks of strength ``s = h_0 / min(h_L, h_R) - 1 <= 1e-5``:
-  the shock and rarefaction curves agree to second order in the strength, so
-  ``|h_0 - h*| / h* = O(s^3)`` (about ``0.09 s^3`` in 50-digit arithmetic over
-  random states, i.e. ``< 1e-16``); the small jumps between the cells of a
-  smooth flow take this path. Shock speeds ``u_L - c_L q_L``, ``u_R + c_R q_R``,
-  ``q_K = sqrt((h* + h_K) h* / (2 h_K^2))``; inside a left fan
-  ``u = c = (u_L + 2 c_L)/3`` at ``x/t = 0`` (right fan: ``u = -c = (u_R -
-  2 c_R)/3``). A dry side, or ``2 (c_L + c_R) <= u_R - u_L`` (a dry middle),
-  gives rarefactions ending at the fronts ``u_L + 2 c_L`` and ``u_R - 2 c_R``.
+  two-rarefaction depth ``h_0 = ((c_L + c_R)/2 - (u_R - u_L)/4)^2 / g``
+  converges from below after its first step, quadratically: once a step is
+  below ``1e-8 h`` the error left, ``|f''/(2 f')| step^2`` with ``|h f''/(2
+  f')| <= 1/4`` on a rarefaction branch and smaller on a shock branch, is
+  round-off. ``h_0`` is exact when ``h_0 <= min(h_L, h_R)`` (two
+  rarefactions) and exact to round-off for shocks of strength ``s = h_0 /
+  min(h_L, h_R) - 1 <= 1e-5``: with ``h = h_K (1 + d)`` the shock and
+  rarefaction branches are
+  ``c_K (d - d^2/4 + 7 d^3/32)`` and ``c_K (d - d^2/4 + 4 d^3/32)``, so the
+  two-rarefaction root is off by ``|h_0 - h*| / h* <= (3/32) s^3 (1 + O(s))``
+  (two shocks; half that for one), below 1e-16; the small jumps between the
+  cells of a smooth flow take this path.
 * :func:`hll_flux`: HLL (in 1D without a passive tracer HLLC's two star
   states carry the same depth and velocity, so HLLC is HLL). Wet | wet:
   Einfeldt's speeds ``S_L = min(u_L - c_L, u^ - c^)``, ``S_R = max(u_R + c_R,

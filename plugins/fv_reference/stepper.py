@@ -75,16 +75,19 @@ ROLES = ("primitives", "reconstruct", "face_fluxes", "update", "max_speed")
 _SYSTEMS: dict[type, dict] = {}
 
 
-def _source_stamp() -> str:
-    files = sorted(Path(__file__).parent.glob("*.py")) + [Path(pmbench.models.fluxes.__file__)]
+SOURCE_FILES = tuple(sorted(Path(__file__).parent.glob("*.py"))) + (Path(pmbench.models.fluxes.__file__),)
+
+
+def source_stamp(files=SOURCE_FILES) -> str:
+    """A hash of the names and contents of ``files``."""
     digest = hashlib.sha256()
     for path in files:
-        digest.update(path.name.encode())
-        digest.update(path.read_bytes())
+        digest.update(Path(path).name.encode())
+        digest.update(Path(path).read_bytes())
     return digest.hexdigest()
 
 
-SOURCE_STAMP = _source_stamp()
+SOURCE_STAMP = source_stamp()
 
 
 def register(physics: type, **roles) -> None:
