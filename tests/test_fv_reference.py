@@ -150,6 +150,23 @@ def test_closed_form_godunov_flux_is_the_general_extremum(name, lo, hi):
         assert abs(closed(flux.kind, flux.a, ul, ur, crit[0]) - general) <= 4 * EPS * max(abs(general), 1e-300)
 
 
+def test_a_non_finite_scalar_cell_fails_the_step_and_is_located():
+    # The scalar update looks for bad cells only when the total or the speed is
+    # not finite, which any non-finite cell makes them (inf + x = inf, nan
+    # propagates): the step must still fail with the first bad cell's index.
+    flux = Flux("burgers")
+    p = kernels_scalar.ScalarPhysics(flux.kind, flux.a, kernels_scalar.CONVEX, np.zeros(1), np.empty(0))
+    n = 12
+    U = np.ones((1, n + 4))
+    U[0, 2 + 7] = np.nan
+    work = [np.zeros_like(U) for _ in range(5)]
+    low, sign, out = np.zeros(n + 4, dtype=np.int64), np.ones(1), np.zeros(5)
+    code = stepper.step(p, U, *work, low, 0.01, 0.1, LIMITERS["mc"], 2, 0, 0, sign, out[4:], out)
+    # NON_FINITE at the NaN cell or its left neighbour (whose slope and right
+    # face see it; whether min/max pass the NaN on decides which is first)
+    assert code == 1 and out[2] in (6.0, 7.0)
+
+
 def test_nonconvex_time_step_sees_the_speed_between_the_states():
     # Buckley-Leverett 1 | 0: f'(0) = f'(1) = 0, yet the waves between move at up
     # to max f' (at the inflection point). The kernel's speed must be that

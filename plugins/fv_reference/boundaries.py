@@ -5,11 +5,16 @@
 * periodic: ``U_{-1} = U_{n-1}``, ``U_{-2} = U_{n-2}`` (and the mirror at the right);
 * reflective: mirror image, ``U_{-1-j} = S U_j`` with ``S = diag(sign)``, the
   velocity (momentum) rows reversed (sign -1) and the others kept.
+
+And the first-order flags ``low[k]`` of the positivity fallback: their ghost
+images, their count, and the flagging of an inadmissible cell.
 """
 
 from __future__ import annotations
 
 from numba import njit
+
+from . import status as st
 
 OUTFLOW = 0
 PERIODIC = 1
@@ -68,3 +73,18 @@ def count_flags(low):
     for k in range(2, low.shape[0] - 2):
         c += low[k]
     return c
+
+
+@njit(error_model="numpy")
+def flag_bad_cell(code, bad, k, low, out):
+    """Cell k is inadmissible with status ``bad``: flag it and its neighbours first
+    order; the first such cell of a step sets the returned status and
+    ``out[OUT_BAD_CELL]`` (``code`` is the status so far). Not cached: it
+    reads :mod:`.status`."""
+    if code == st.OK:
+        code = bad
+        out[st.OUT_BAD_CELL] = k - 2
+    low[k - 1] = 1
+    low[k] = 1
+    low[k + 1] = 1
+    return code

@@ -20,7 +20,7 @@ from numba import njit
 
 from . import status as st
 from . import stepper
-from .boundaries import REFLECTIVE
+from .boundaries import REFLECTIVE, flag_bad_cell
 from .limiters import limited_slope
 
 
@@ -94,12 +94,7 @@ def update(p, U, Unew, F, low, lam, dx, left, out):
         elif r <= 0.0:
             bad = st.NEGATIVE_DENSITY
         if bad != st.OK:
-            if code == st.OK:
-                code = bad
-                out[st.OUT_BAD_CELL] = k - 2
-            low[k - 1] = 1
-            low[k] = 1
-            low[k + 1] = 1
+            code = flag_bad_cell(code, bad, k, low, out)
     out[st.OUT_TOTALS] = total * dx
     out[st.OUT_SPEED] = max_speed(p, Unew, left)
     return code

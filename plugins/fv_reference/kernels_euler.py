@@ -22,6 +22,7 @@ from numba import njit
 
 from . import status as st
 from . import stepper
+from .boundaries import flag_bad_cell
 from .limiters import limited_slope
 from .riemann import hllc_euler
 
@@ -122,12 +123,7 @@ def update(p, U, Unew, F, low, lam, dx, left, out):
             else:
                 smax = max(smax, abs(u) + math.sqrt(gamma * pr / r))
         if bad != st.OK:
-            if code == st.OK:
-                code = bad
-                out[st.OUT_BAD_CELL] = k - 2
-            low[k - 1] = 1
-            low[k] = 1
-            low[k + 1] = 1
+            code = flag_bad_cell(code, bad, k, low, out)
     out[st.OUT_SPEED] = smax
     out[st.OUT_TOTALS] = m0 * dx
     out[st.OUT_TOTALS + 1] = m1 * dx

@@ -25,7 +25,7 @@ from pmbench.models.fluxes import f as scalar_flux
 
 from . import status as st
 from . import stepper
-from .boundaries import PERIODIC, REFLECTIVE
+from .boundaries import PERIODIC, REFLECTIVE, flag_bad_cell
 from .limiters import limited_slope
 from .riemann import godunov_concave, godunov_convex, godunov_scalar
 
@@ -131,13 +131,10 @@ def update(p, U, Unew, F, low, lam, dx, left, out):
     out[st.OUT_TOTALS] = total * dx
     out[st.OUT_BAD_CELL] = -1.0
     if not (math.isfinite(total) and math.isfinite(smax)):
+        code = st.OK
         for k in range(2, N - 2):
             if not math.isfinite(Unew[0, k]):
-                if out[st.OUT_BAD_CELL] < 0:
-                    out[st.OUT_BAD_CELL] = k - 2
-                low[k - 1] = 1
-                low[k] = 1
-                low[k + 1] = 1
+                code = flag_bad_cell(code, st.NON_FINITE, k, low, out)
         return st.NON_FINITE
     out[st.OUT_SPEED] = smax if p.speed_points.shape[0] == 0 else max_speed(p, Unew, left)
     return st.OK

@@ -20,6 +20,7 @@ from numba import njit
 
 from . import status as st
 from . import stepper
+from .boundaries import flag_bad_cell
 from .limiters import limited_slope
 from .riemann_shallow_water import exact_flux, hll_flux
 
@@ -153,12 +154,7 @@ def update(p, U, Unew, F, low, lam, dx, left, out):
         elif h < 0.0:
             bad = st.NEGATIVE_DEPTH
         if bad != st.OK:
-            if code == st.OK:
-                code = bad
-                out[st.OUT_BAD_CELL] = k - 2
-            low[k - 1] = 1
-            low[k] = 1
-            low[k + 1] = 1
+            code = flag_bad_cell(code, bad, k, low, out)
     out[st.OUT_TOTALS] = m0 * dx
     out[st.OUT_TOTALS + 1] = m1 * dx
     if code == st.OK:
