@@ -3,8 +3,9 @@
 ``fv-reference`` is a second-order Godunov-type scheme (MUSCL-Hancock with
 primitive-variable reconstruction and a choice of limiter) for all four
 systems: the exact Godunov flux for scalar laws (any flux), HLLC for Euler,
-HLL with dry-bed wave speeds for shallow water, upwind for the continuity
-equation; outflow, periodic and reflective ends; exact initial cell averages.
+the exact Godunov flux (or HLL) with dry beds for shallow water, upwind for
+the continuity equation; outflow, periodic and reflective ends; exact initial
+cell averages. One step driver serves the four systems (:mod:`.stepper`).
 """
 
 import pmbench

@@ -41,10 +41,10 @@ alternatives, measured with numba 0.68 on this machine: a jitted function
 passed as an argument, or closed over by a factory ``make_step(flux, ...)``,
 cannot be cached (numba refuses, "dynamic globals", or misses the cache in
 every new process and adds an index entry each time: the whole compilation,
-5-10 s per system, in every process); a first-class ``FunctionType``
-argument caches, but unboxing four of them costs about 40 us per call from
-Python (a whole Burgers step at 3200 cells takes 20 us) and the calls are
-indirect.
+4-16 s per system here, in every process); a first-class ``FunctionType``
+argument caches, but unboxing one from Python costs about 40 us per call
+(a whole Burgers step at 3200 cells takes 20 us) and its calls are
+indirect, never inlined.
 
 Caching: numba keys a cached function by its own source file only, while
 :data:`step` inlines code from every module of this package and from
