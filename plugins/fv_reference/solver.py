@@ -72,11 +72,11 @@ class FVReference(pmbench.Solver):
         U = initial_state(case, edges)
         scheme = SCHEMES[case.equations](case, n, params, U)
         m = len(scheme.rows)
-        out = np.zeros(st.OUT_TOTALS + 2 * m)  # the kernels' output; the last m entries:
-        inflow = out[st.OUT_TOTALS + m:]          # the cumulative inflow, a view the kernels add to
-        out[st.OUT_TOTALS:st.OUT_TOTALS + m] = U[:, GHOSTS:GHOSTS + n].sum(axis=1) * scheme.dx
+        out = np.zeros(st.OUT_TOTALS + m)  # the step kernel's output (see status)
+        inflow = np.zeros(m)                # the cumulative boundary inflow, which the kernel adds to
         history = History(2 * m)
-        history.extend(np.concatenate(([0.0], out[st.OUT_TOTALS:]))[None, :])
+        totals = U[:, GHOSTS:GHOSTS + n].sum(axis=1) * scheme.dx
+        history.extend(np.concatenate(([0.0], totals, inflow))[None, :])
         clock = np.zeros(st.CLOCK_SIZE)
         clock[st.CLOCK_T_END] = t_end
         clock[st.CLOCK_DT_FIXED] = fixed_dt

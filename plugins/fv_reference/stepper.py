@@ -165,6 +165,8 @@ def run_steps(p, U, Unew, W, WL, WR, F, low, dx, limiter, order, left, right, si
     TOO_MANY_STEPS), as does a failed step (its status). U holds the last
     valid state on return, Unew is scratch."""
     m = U.shape[0]
+    if rows.shape[1] < 1 + 2 * m or clock.shape[0] < st.CLOCK_SIZE:
+        return st.BAD_SHAPE
     t = clock[st.CLOCK_T]
     t_end = clock[st.CLOCK_T_END]
     fixed_dt = clock[st.CLOCK_DT_FIXED]
@@ -199,8 +201,9 @@ def run_steps(p, U, Unew, W, WL, WR, F, low, dx, limiter, order, left, right, si
         clock[st.CLOCK_SPEED] = out[st.OUT_SPEED]
         clock[st.CLOCK_DEMOTED] += out[st.OUT_DEMOTED]
         rows[i, 0] = t
-        for j in range(2 * m):
-            rows[i, 1 + j] = out[st.OUT_TOTALS + j]
+        for v in range(m):
+            rows[i, 1 + v] = out[st.OUT_TOTALS + v]
+            rows[i, 1 + m + v] = inflow[v]
     if taken % 2 == 1:
         U[:, :] = cur
     return code
