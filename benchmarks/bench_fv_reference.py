@@ -3,10 +3,13 @@
 * Whole solves (one warm-up round, so numba compilation is never timed): the
   scalar Burgers shock at 3200 cells and the quartic bump at 1000, Sod at 800
   and 3200, the wet dam break at 800. The established code, PyClaw 5.14
-  (classic Clawpack, Roe solvers, MC limiter), took on this machine (median of
-  7 runs alternating with fv-reference, claw.run() alone): burgers-shock
-  3200 ~30 ns per cell-step, sod 800 0.034 s, sod 3200 0.40 s, dam-break-wet
-  800 0.018 s.
+  (classic Clawpack, Roe solvers with entropy fix, MC limiter, the same exact
+  initial cell averages, claw.run() alone), fastest of 15 runs alternating
+  with fv-reference on this machine under a load of 3-6: burgers-shock 3200
+  0.058 s (20 ns per cell-step, L1 1.13e-4), quartic-bump 800 / 1000 0.0116 /
+  0.0151 s (L1 2.75e-4 / 3.00e-4; a Roe solver for u^4/4 compiled for the
+  comparison, Clawpack has none), sod 800 / 3200 0.037 / 0.55 s (issue 8,
+  quieter: 0.034 / 0.40 s), dam-break-wet 800 0.019 s (depth L1 4.06e-3).
 * One MUSCL-Hancock + HLLC step of the Euler kernel at 2^17 cells (the kernel
   alone) on a flow that varies in every cell (no constant states whose
   branches predict well, as most of Sod's cells are).
