@@ -1,10 +1,16 @@
-"""The ``fv-reference`` solver: orchestration of the time loop (plain Python,
-one kernel call per step).
+"""The ``fv-reference`` solver: set-up, the time limit, the history and the
+Result in plain Python; the steps themselves in blocks of hundreds per
+kernel call (:func:`.stepper.run_steps`: a call per step would cost more
+than the step at a thousand cells).
 
 Time step: ``dt = cfl dx / s_max`` with ``s_max`` the largest wave speed of
 the current state (adaptive), or the fixed ``dt`` parameter; the last step is
-shortened to land on ``t_end``. History: at t = 0 and after every step, the
-totals ``sum_i U_i dx`` and the cumulative boundary inflow
+shortened to land on ``t_end``. A run that would need more than
+``MAX_STEPS`` steps (a fixed dt, or an adaptive one at the current speed)
+fails at once with the count in the reason instead of running unbounded.
+History (:mod:`.history`, bounded memory): at t = 0 and after every step (every
+2^k-th step on very long runs, and always the last), the totals
+``sum_i U_i dx`` and the cumulative boundary inflow
 ``inflow = sum_steps dt (F_left face - F_right face)``, so that
 ``total(t) - total(0) - inflow(t)`` is round-off on any domain.
 Events: ``first_order_cells``, the sum over steps of the cells the positivity
@@ -17,7 +23,6 @@ is a failed Result with the last valid state and the time of the failing step.
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -26,11 +31,16 @@ import pandas as pd
 import pmbench
 
 from . import status as st
-from .grid import cell_edges, initial_state
+from .grid import GHOSTS, cell_edges, initial_state
+from .history import History
+from .kernels_shallow_water import FLUXES as SHALLOW_WATER_FLUXES
 from .limiters import LIMITERS
 from .schemes import SCHEMES
 
 DT_COLLAPSE = 1e-12  # relative to t_end: an adaptive step below this is a failure
+MAX_STEPS = 10 ** 7  # a run needing more steps fails at once (at 1e3 cells: hours)
+BLOCK_STEPS = 4096         # steps per kernel call at most ...
+BLOCK_CELL_STEPS = 1 << 20  # ... and about this many cell-steps (10-40 ms between time-limit checks)
 
 
 class FVReference(pmbench.Solver):
@@ -46,6 +56,8 @@ class FVReference(pmbench.Solver):
         "dt": pmbench.Param(0.0, "fixed time step; 0 = adaptive from cfl"),
         "order": pmbench.Param(2, "2 = MUSCL-Hancock, 1 = first-order Godunov (piecewise constant)", choices=(1, 2)),
         "dry_tol": pmbench.Param(1e-10, "shallow water: a depth below dry_tol * max initial depth is dry"),
+        "flux": pmbench.Param("exact", "shallow water: face flux, the exact Riemann solution (Godunov) or HLL",
+                              choices=tuple(SHALLOW_WATER_FLUXES)),
     }
 
     def solve(self, case, n, **params):
@@ -55,66 +67,67 @@ class FVReference(pmbench.Solver):
             raise pmbench.ParameterError("fv-reference needs cfl > 0, dt >= 0 and dry_tol >= 0")
         edges = cell_edges(case.domain, n)
         centres = 0.5 * (edges[1:] + edges[:-1])
-        U = initial_state(case, edges)
-        Unew = U.copy()
-        scheme = SCHEMES[case.equations](case, n, params, U)
-        m = len(scheme.rows)
-        dx = scheme.dx
         t_end = float(case.run.t_end)
         fixed_dt = float(params["dt"])
-        cfl = float(params["cfl"])
-        out = np.zeros(st.OUT_TOTALS + 2 * m)  # the kernels' output; the last m entries:
-        inflow = out[st.OUT_TOTALS + m:]          # the cumulative inflow, a view the kernels add to
-        out[st.OUT_TOTALS:st.OUT_TOTALS + m] = U[:, 2:2 + n].sum(axis=1) * dx
-        times, rows = [0.0], [out.tolist()]
-        smax = scheme.max_speed(U)
-        t, steps, demoted, cfl_max = 0.0, 0, 0, 0.0
+        U = initial_state(case, edges)
+        scheme = SCHEMES[case.equations](case, n, params, U)
+        m = len(scheme.rows)
+        out = np.zeros(st.OUT_TOTALS + m)  # the step kernel's output (see status)
+        inflow = np.zeros(m)                # the cumulative boundary inflow, which the kernel adds to
+        history = History(2 * m)
+        totals = U[:, GHOSTS:GHOSTS + n].sum(axis=1) * scheme.dx
+        history.extend(np.concatenate(([0.0], totals, inflow))[None, :])
+        clock = np.zeros(st.CLOCK_SIZE)
+        clock[st.CLOCK_T_END] = t_end
+        clock[st.CLOCK_DT_FIXED] = fixed_dt
+        clock[st.CLOCK_CFL] = float(params["cfl"])
+        clock[st.CLOCK_SPEED] = scheme.max_speed(U)
+        block = np.empty((max(1, min(BLOCK_STEPS, BLOCK_CELL_STEPS // n)), 1 + 2 * m))
+
+        def result(status="ok", reason=""):
+            steps = int(clock[st.CLOCK_STEPS])
+            return pmbench.Result(
+                t=float(clock[st.CLOCK_T]), x=centres, fields=scheme.fields(U), status=status, reason=reason,
+                steps=steps, events={"first_order_cells": int(clock[st.CLOCK_DEMOTED])},
+                history=self._history(scheme, history.rows()), cell_edges=edges,
+                diagnostics={"cfl_max": float(clock[st.CLOCK_CFL_MAX])} if status == "ok" else {})
+
+        if fixed_dt > 0 and t_end / fixed_dt > MAX_STEPS:
+            return result("failed", f"the fixed dt = {fixed_dt:.3g} needs {t_end / fixed_dt:.3g} steps to reach "
+                                    f"t_end = {t_end:g}, more than {MAX_STEPS:.0e}, at t = 0")
         t0 = time.perf_counter()
-        while t < t_end:
-            pmbench.check_time(t)
-            dt = fixed_dt if fixed_dt > 0 else (cfl * dx / smax if smax > 0 else math.inf)
-            last = t + dt * (1.0 + 1e-9) >= t_end  # no sliver of a last step
-            if last:
-                dt = t_end - t
-            elif fixed_dt == 0 and dt < DT_COLLAPSE * t_end:
-                return self._failed(scheme, U, centres, edges, t, steps, times, rows, demoted,
-                                    f"time step collapsed (dt = {dt:.3g}) at t = {t:.6g}")
-            code = scheme.step(U, Unew, dt, inflow, out)
+        while clock[st.CLOCK_T] < t_end:
+            pmbench.check_time(float(clock[st.CLOCK_T]))
+            before = int(clock[st.CLOCK_STEPS])
+            code = scheme.march(U, inflow, out, clock, block, MAX_STEPS, DT_COLLAPSE * t_end)
+            history.extend(block[:int(clock[st.CLOCK_STEPS]) - before])
             if code != st.OK:
-                where = int(out[st.OUT_BAD_CELL])
-                at = f" in the cell at x = {centres[where]:.6g}" if 0 <= where < n else ""
-                return self._failed(scheme, U, centres, edges, t, steps, times, rows, demoted,
-                                    f"{st.REASONS.get(code, 'step failed')}{at} at t = {t + dt:.6g}")
-            cfl_max = max(cfl_max, dt * smax / dx)
-            U, Unew = Unew, U
-            t = t_end if last else t + dt
-            steps += 1
-            smax = out[st.OUT_SPEED]
-            demoted += int(out[st.OUT_DEMOTED])
-            times.append(t)
-            rows.append(out.tolist())
+                return result("failed", self._reason(code, clock, out, centres))
         loop_s = time.perf_counter() - t0
-        return pmbench.Result(
-            t=t_end, x=centres, fields=scheme.fields(U), steps=steps,
-            events={"first_order_cells": demoted},
-            history=self._history(scheme, times, rows), cell_edges=edges,
-            diagnostics={"cfl_max": cfl_max,
-                         "ns_per_cell_step": 1e9 * loop_s / (n * steps) if steps else float("nan")},
-        )
+        res = result()
+        steps = res.steps
+        res.diagnostics["ns_per_cell_step"] = 1e9 * loop_s / (n * steps) if steps else float("nan")
+        return res
 
     @staticmethod
-    def _history(scheme, times, rows):
-        """``t``, the totals and the cumulative inflows, one row per step (and t = 0)."""
-        m = len(scheme.rows)
-        arr = np.asarray(rows, dtype=float)
-        frame = {"t": np.asarray(times, dtype=float)}
-        for i, r in enumerate(scheme.rows):
-            frame[r] = arr[:, st.OUT_TOTALS + i]
-        for i, r in enumerate(scheme.rows):
-            frame[f"inflow_{r}"] = arr[:, st.OUT_TOTALS + m + i]
-        return pd.DataFrame(frame)
+    def _reason(code, clock, out, centres):
+        t, dt = float(clock[st.CLOCK_T]), float(clock[st.CLOCK_DT])
+        if code == st.DT_COLLAPSED:
+            return f"time step collapsed (dt = {dt:.3g}) at t = {t:.6g}"
+        if code == st.TOO_MANY_STEPS:
+            return (f"the time step dt = {dt:.3g} would need more than {MAX_STEPS:.0e} steps to reach "
+                    f"t_end = {clock[st.CLOCK_T_END]:g}, at t = {t:.6g}")
+        where = int(out[st.OUT_BAD_CELL])
+        at = f" in the cell at x = {centres[where]:.6g}" if 0 <= where < len(centres) else ""
+        return f"{st.REASONS.get(code, 'step failed')}{at} at t = {t + dt:.6g}"
 
-    def _failed(self, scheme, U, centres, edges, t, steps, times, rows, demoted, reason):
-        return pmbench.Result(t=t, x=centres, fields=scheme.fields(U), status="failed", reason=reason,
-                              steps=steps, events={"first_order_cells": demoted},
-                              history=self._history(scheme, times, rows), cell_edges=edges)
+    @staticmethod
+    def _history(scheme, rows):
+        """``t``, the totals and the cumulative inflows (see :mod:`.history`)."""
+        m = len(scheme.rows)
+        frame = {"t": rows[:, 0].copy()}
+        for i, r in enumerate(scheme.rows):
+            frame[r] = rows[:, 1 + i].copy()
+        for i, r in enumerate(scheme.rows):
+            frame[f"inflow_{r}"] = rows[:, 1 + m + i].copy()
+        return pd.DataFrame(frame)
