@@ -17,7 +17,7 @@ import pytest
 import pmbench
 from pmbench.models.fluxes import Flux
 from pmbench_plugins.fv_reference.grid import cell_edges, initial_state
-from pmbench.exact.shallow_water import ShallowWaterRiemann, WaterState, star_depth
+from pmbench.exact_solutions.shallow_water import ShallowWaterRiemann, WaterState, star_depth
 from pmbench_plugins.fv_reference import kernels_continuity, kernels_euler, kernels_scalar, kernels_shallow_water
 from pmbench_plugins.fv_reference import solver as fv_solver
 from pmbench_plugins.fv_reference import stepper

@@ -52,13 +52,22 @@ class FVReference(pmbench.Solver):
     stability_defaults = {"case": "sod", "param": "cfl", "values": [0.45, 0.9, 1.0, 1.1, 1.5], "n": [100, 200, 400]}
     parameters = {
         "limiter": pmbench.Param("mc", "slope limiter of the MUSCL reconstruction", choices=tuple(LIMITERS)),
-        "cfl": pmbench.Param(0.9, "Courant number of the adaptive time step (MUSCL-Hancock is stable up to 1)"),
-        "dt": pmbench.Param(0.0, "fixed time step; 0 = adaptive from cfl"),
+        "cfl": pmbench.Param(0.9, "Courant number of the adaptive time step (MUSCL-Hancock is stable up to 1)",
+                             check=lambda v: None if 1e-6 <= v <= 100 else "a Courant number from 1e-6 to 100"),
+        "dt": pmbench.Param(0.0, "fixed time step; 0 = adaptive from cfl",
+                            check=lambda v: None if v == 0 or 1e-30 <= v <= 1e30 else "0 (adaptive) or a step from 1e-30 to 1e30"),
         "order": pmbench.Param(2, "2 = MUSCL-Hancock, 1 = first-order Godunov (piecewise constant)", choices=(1, 2)),
-        "dry_tol": pmbench.Param(1e-10, "shallow water: a depth below dry_tol * max initial depth is dry"),
+        "dry_tol": pmbench.Param(1e-10, "shallow water: a depth below dry_tol * max initial depth is dry",
+                                 check=lambda v: None if 0 <= v < 1 else "a fraction from 0 to 1"),
         "flux": pmbench.Param("exact", "shallow water: face flux, the exact Riemann solution (Godunov) or HLL",
                               choices=tuple(SHALLOW_WATER_FLUXES)),
     }
+
+    def supports(self, case) -> bool:
+        """Every system, shallow water only over a flat bottom (no bottom source term yet)."""
+        if case.equations == "shallow_water":
+            return case.system.flat(case.parameters)
+        return case.equations in self.equations
 
     def solve(self, case, n, **params):
         if n < 2:

@@ -112,7 +112,9 @@ class MLSShallowWater(pmbench.Solver):
     }
 
     def supports(self, case) -> bool:
-        return case.equations in self.equations and not case.domain.periodic
+        """Shallow water on open or walled domains, over a flat bottom (no bottom force yet)."""
+        return (case.equations in self.equations and not case.domain.periodic
+                and case.system.flat(case.parameters))
 
     def solve(self, case, n, **params):
         return run(case, int(n), params)
