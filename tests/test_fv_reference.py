@@ -507,11 +507,15 @@ def test_hostile_time_steps_fail_at_once_as_results():
     # A fixed dt that needs more than MAX_STEPS steps, an adaptive one that would
     # at its speed, and one below the collapse threshold: each a failed result
     # at t = 0 with the reason, no step taken, one history row (bounded memory).
-    for params, words in [({"dt": 1e-300}, "needs 2e+299 steps"), ({"dt": 1e-8}, "more than 1e+07"),
-                          ({"cfl": 1e-6}, "would need more than 1e+07 steps"), ({"cfl": 1e-300}, "collapsed")]:
+    # (Values outside the parameters' ranges, dt = 1e-300 or cfl = 1e-300, are refused before
+    # anything runs: one sentence, the CLI's exit 2.)
+    for params, words in [({"dt": 1e-8}, "more than 1e+07"), ({"cfl": 1e-6}, "would need more than 1e+07 steps")]:
         res = pmbench.solve("sod", SOLVER, 200, **params)
         assert res.status == "failed" and words in res.reason and res.reason.endswith("at t = 0")
         assert res.steps == 0 and len(res.history) == 1
+    for params in ({"dt": 1e-300}, {"cfl": 1e-300}, {"cfl": 0.0}, {"dt": -1.0}):
+        with pytest.raises(pmbench.ParameterError):
+            pmbench.solve("sod", SOLVER, 200, **params)
 
 
 def test_history_stays_bounded_and_evenly_spaced():
