@@ -22,28 +22,39 @@ def pending(tasks: list[Task], store, retry_timeouts: bool = False) -> list[Task
 
 def run_matrix(tasks: list[Task], store, registry=None, jobs: int | None = None, executor: cf.Executor | None = None,
                progress: Callable[[int, int, Task, dict], None] | None = None, memory_mb: float | None = None,
-               retry_timeouts: bool = False) -> None:
+               retry_timeouts: bool = False, second_chance: bool = True) -> None:
     """Run the pending tasks; each row goes into ``store`` as it finishes.
 
     ``registry`` supplies the plugin paths the workers load (default: none
-    beyond the built-ins and ``PMBENCH_PLUGINS``)."""
+    beyond the built-ins and ``PMBENCH_PLUGINS``). With ``second_chance`` a
+    task that failed on its time limit runs once more after all the others:
+    the first task of a solver pays for compiling its kernels (counted in the
+    limit) and may meet a machine busy with other work; the second attempt's
+    row is the one kept, under the same limit."""
     plugin_paths = tuple(getattr(registry, "plugin_paths", ()) or ())
     todo = pending(tasks, store, retry_timeouts)
     total, done = len(todo), 0
+    retry: list[Task] = []
+    attempt = {"second": False}
 
     def finish(task, out):
         nonlocal done
-        done += 1
+        if second_chance and not attempt["second"] and out["row"].get("timed_out"):
+            retry.append(task)  # its row is kept until the second attempt replaces it
+        else:
+            done += 1
         store.add(out["row"], out.get("profile"))
         if progress:
             progress(done, total, task, out["row"])
 
     if not todo:
         return
-    if executor is not None:
-        _run_on_executor(executor, todo, plugin_paths, finish)
-    else:
-        LocalPool(jobs or os.cpu_count() or 1, plugin_paths, memory_mb).run(todo, finish)
+    run = (lambda batch: _run_on_executor(executor, batch, plugin_paths, finish)) if executor is not None else (
+        lambda batch: LocalPool(jobs or os.cpu_count() or 1, plugin_paths, memory_mb).run(batch, finish))
+    run(todo)
+    if retry:
+        attempt["second"] = True
+        run(retry)
 
 
 def _run_on_executor(executor, todo, plugin_paths, finish) -> None:
