@@ -1,10 +1,12 @@
 """What every benchmark file shares: skipping the large sizes when benchmarks
 run only as tests (``--benchmark-disable``), the fastest timed round, whole
-solves with speed and accuracy recorded together, and the cost exponent
-between two sizes."""
+solves with speed and accuracy recorded together (the L1 error of every
+field, and its order against the next smaller size of the same session), and
+the cost exponent between two sizes."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import pytest
@@ -45,8 +47,35 @@ def bench_solve(benchmark, case, solver: str, n: int, rounds: int = 3, metrics=(
     info = {"n": n, "steps": res.steps, "particle_steps_per_s": res.particle_steps / seconds}
     info.update({f"l1_{f}": err[f"l1_{f}"] for f in case.fields})
     info.update({k: err.get(k, float("nan")) for k in metrics})
+    info.update(_ORDERS.record((case.name, solver, json.dumps(params, sort_keys=True, default=str)), n,
+                               {f: err[f"l1_{f}"] for f in case.fields}))
     benchmark.extra_info.update(info)
     return res, err
+
+
+class AccuracyOrder:
+    """L1 errors recorded per (case, solver, params) and n; the order of each
+    field against the largest smaller n benchmarked in the same session."""
+
+    def __init__(self):
+        self.errors: dict[tuple, dict[int, dict]] = {}
+
+    def record(self, key: tuple, n: int, errors: dict) -> dict:
+        seen = self.errors.setdefault(key, {})
+        seen[n] = errors
+        smaller = [m for m in seen if m < n]
+        if not smaller:
+            return {}
+        m = max(smaller)
+        out = {"order_from_n": m}
+        for f, e in errors.items():
+            e0 = seen[m].get(f, float("nan"))
+            if e > 0 and e0 > 0:
+                out[f"order_{f}"] = math.log(e0 / e) / math.log(n / m)
+        return out
+
+
+_ORDERS = AccuracyOrder()
 
 
 class CostExponent:
