@@ -19,7 +19,6 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import json
-import math
 import os
 import time
 from pathlib import Path
@@ -268,9 +267,3 @@ def open_output(out_dir, command: str, cases, fresh: bool = False) -> tuple[bool
         build.save(out, current)
     return fresh, note
 
-
-def finite(v) -> bool:
-    try:
-        return math.isfinite(float(v))
-    except (TypeError, ValueError):
-        return False
