@@ -1,5 +1,7 @@
-"""One document, two renderings: Markdown (images as files in figures/) and a
-self-contained HTML page (the same PNGs embedded as data URIs)."""
+"""One document, two renderings: a self-contained HTML page (PNG figures
+embedded as data URIs, no script, nothing fetched) and Markdown (figures as
+files in ``figures/``). Blocks are added in reading order; figures are
+drawn later, in parallel processes (:meth:`Page.render_images`)."""
 
 from __future__ import annotations
 
@@ -10,19 +12,34 @@ import os
 from functools import partial
 
 from . import figures
+from .colors import verdict_class
+from .page_css import CSS
 
-CSS = """
-body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 1em auto; padding: 0 1em; color: #222; }
-table { border-collapse: collapse; font-size: 0.82em; margin: 0.6em 0; }
-th, td { border: 1px solid #ccc; padding: 2px 6px; text-align: left; vertical-align: top; }
-th { background: #f0f0f0; }
-tr.failed td { background: #fbdada; color: #7a0000; font-weight: 600; }
-tr.partial td { background: #fff3cd; }
-img { max-width: 100%; height: auto; display: block; margin: 0.4em 0 1em; }
-dl.meta { display: grid; grid-template-columns: max-content auto; gap: 0 1em; font-size: 0.9em; }
-dl.meta dt { font-weight: 600; }
-nav a { margin-right: 1em; }
-"""
+TOP = "verdict"  # the id of the first block: where every "top" link goes
+
+
+def esc(x) -> str:
+    return html.escape(str(x))
+
+
+class Link:
+    """A table cell that links to an anchor of the page."""
+
+    def __init__(self, text, href):
+        self.text, self.href = str(text), href
+
+    def __str__(self):
+        return self.text
+
+
+class Verdict:
+    """A table cell showing a verdict as a coloured chip."""
+
+    def __init__(self, verdict):
+        self.verdict = str(verdict)
+
+    def __str__(self):
+        return self.verdict
 
 
 class Page:
@@ -32,48 +49,88 @@ class Page:
         self.images: dict[str, bytes] = {}
         self._jobs: list[tuple] = []
 
-    def h1(self, text, anchor=None):
-        self.blocks.append(("h", 1, text, anchor))
+    def add(self, *block):
+        self.blocks.append(block)
 
-    def h2(self, text, anchor=None):
-        self.blocks.append(("h", 2, text, anchor))
+    def h(self, level, text, anchor=None, top=True):
+        self.add("h", level, text, anchor, top)
 
-    def h3(self, text, anchor=None):
-        self.blocks.append(("h", 3, text, anchor))
+    def p(self, text, cls=""):
+        self.add("p", text, cls)
 
-    def h4(self, text, anchor=None):
-        self.blocks.append(("h", 4, text, anchor))
+    def table(self, headers, rows, classes=None, cls=""):
+        self.add("table", headers, rows, classes or [""] * len(rows), cls)
 
-    def p(self, text):
-        self.blocks.append(("p", text))
+    def details(self, summary, open_=False):
+        self.add("details", summary, open_)
 
-    def meta(self, items):
-        self.blocks.append(("meta", items))
+    def end_details(self):
+        self.add("/details")
 
-    def table(self, headers, rows, classes):
-        self.blocks.append(("table", headers, rows, classes))
-
-    def img(self, name, alt, builder: str, *args, profiles: bool = False):
-        """A figure drawn later by ``figures.<builder>(*args[, load_profile])``."""
-        self._jobs.append((name, builder, args, profiles))
-        self.blocks.append(("img", name, alt))
+    def img(self, name, alt, builder: str, *args, profiles: bool = False, **kwargs):
+        """A figure drawn later by ``figures.<builder>(*args, **kwargs[, load_profile=...])``."""
+        self._jobs.append((name, builder, args, kwargs, profiles))
+        self.add("img", name, alt)
 
     def render_images(self, out_dir, jobs: int | None = None) -> None:
-        """Draw every figure (in parallel processes when there are several cores)."""
+        """Draw every figure (in parallel processes when there are several cores), biggest first."""
         jobs = max(1, int(jobs or os.cpu_count() or 1))
-        todo = [(name, builder, args, profiles, str(out_dir)) for name, builder, args, profiles in self._jobs]
+        todo = [(name, builder, args, kwargs, profiles, str(out_dir))
+                for name, builder, args, kwargs, profiles in self._jobs]
         if jobs == 1 or len(todo) < 4:
-            results = map(_render, todo)
+            results = list(map(_render, todo))
         else:
-            pool = cf.ProcessPoolExecutor(max_workers=jobs)
-            try:
-                results = list(pool.map(_render, todo, chunksize=max(1, len(todo) // (4 * jobs))))
-            finally:
-                pool.shutdown()
+            with cf.ProcessPoolExecutor(max_workers=jobs) as pool:
+                results = list(pool.map(_render, todo, chunksize=1))
         for (name, *_), data in zip(todo, results):
             self.images[name] = data
 
-    # --- renderings ---------------------------------------------------------------
+    # --- HTML -----------------------------------------------------------------------
+    def html(self) -> str:
+        out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+               '<meta name="viewport" content="width=device-width, initial-scale=1">',
+               f"<title>{esc(self.title)}</title><style>{CSS}</style></head><body>"]
+        for b in self.blocks:
+            out.append(getattr(self, "_html_" + b[0].replace("/", "end_"))(*b[1:]))
+        out.append("</body></html>")
+        return "\n".join(out) + "\n"
+
+    def _html_raw(self, text, md=""):
+        return text
+
+    def _html_h(self, level, text, anchor, top):
+        aid = f' id="{esc(anchor)}"' if anchor else ""
+        link = f' <a class="top" href="#{TOP}">↑ top</a>' if top else ""
+        return f"<h{level}{aid}>{esc(text)}{link}</h{level}>"
+
+    def _html_p(self, text, cls):
+        return f'<p class="{cls}">{esc(text)}</p>' if cls else f"<p>{esc(text)}</p>"
+
+    def _html_details(self, summary, open_):
+        return f"<details{' open' if open_ else ''}><summary>{esc(summary)}</summary>"
+
+    def _html_end_details(self):
+        return "</details>"
+
+    def _html_table(self, headers, rows, classes, cls):
+        out = [f'<table class="{cls}">' if cls else "<table>", "<thead><tr>"
+               + "".join(f"<th>{esc(h)}</th>" for h in headers) + "</tr></thead><tbody>"]
+        for r, c in zip(rows, classes):
+            attr = f' class="{verdict_class(c)}"' if c else ""
+            out.append(f"<tr{attr}>" + "".join(f"<td>{cell_html(x)}</td>" for x in r) + "</tr>")
+        out.append("</tbody></table>")
+        return "".join(out)
+
+    def _html_img(self, name, alt):
+        from .figstyle import css_size
+
+        data = self.images[name]
+        w, h = css_size(data)
+        b64 = base64.b64encode(data).decode("ascii")
+        return (f'<figure><img alt="{esc(alt)}" width="{w}" height="{h}" src="data:image/png;base64,{b64}">'
+                f"<figcaption>{esc(alt)}</figcaption></figure>")
+
+    # --- Markdown ---------------------------------------------------------------------
     def markdown(self) -> str:
         out = []
         for b in self.blocks:
@@ -82,56 +139,42 @@ class Page:
                 out.append("#" * b[1] + " " + b[2] + "\n")
             elif kind == "p":
                 out.append(b[1] + "\n")
-            elif kind == "meta":
-                out.extend(f"- **{k}**: {_md_cell(v)}" for k, v in b[1])
-                out.append("")
+            elif kind == "raw":
+                if b[2]:
+                    out.append(b[2] + "\n")
+            elif kind == "details":
+                out.append(f"**{b[1]}**\n")
             elif kind == "table":
-                headers, rows, classes = b[1], b[2], b[3]
+                headers, rows = b[1], b[2]
                 out.append("| " + " | ".join(headers) + " |")
                 out.append("|" + "---|" * len(headers))
-                for r, c in zip(rows, classes):
-                    cells = [_md_cell(x) for x in r]
-                    if c == "failed":
-                        cells = [f"**{x}**" if x else x for x in cells]
-                    out.append("| " + " | ".join(cells) + " |")
+                for r in rows:
+                    out.append("| " + " | ".join(_md_cell(x) for x in r) + " |")
                 out.append("")
             elif kind == "img":
                 out.append(f"![{b[2]}](figures/{b[1]}.png)\n")
         return "\n".join(out).rstrip() + "\n"
 
-    def html(self) -> str:
-        out = ["<!DOCTYPE html>", "<html lang=\"en\"><head><meta charset=\"utf-8\">",
-               f"<title>{html.escape(self.title)}</title><style>{CSS}</style></head><body>"]
-        for b in self.blocks:
-            kind = b[0]
-            if kind == "h":
-                anchor = f' id="{html.escape(b[3])}"' if b[3] else ""
-                out.append(f"<h{b[1]}{anchor}>{html.escape(b[2])}</h{b[1]}>")
-            elif kind == "p":
-                out.append(f"<p>{html.escape(b[1])}</p>")
-            elif kind == "meta":
-                out.append('<dl class="meta">' + "".join(
-                    f"<dt>{html.escape(k)}</dt><dd>{html.escape(str(v))}</dd>" for k, v in b[1]) + "</dl>")
-            elif kind == "table":
-                headers, rows, classes = b[1], b[2], b[3]
-                out.append("<table><thead><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in headers) + "</tr></thead><tbody>")
-                for r, c in zip(rows, classes):
-                    cls = f' class="{c}"' if c else ""
-                    out.append(f"<tr{cls}>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in r) + "</tr>")
-                out.append("</tbody></table>")
-            elif kind == "img":
-                data = base64.b64encode(self.images[b[1]]).decode("ascii")
-                out.append(f'<img alt="{html.escape(b[2])}" src="data:image/png;base64,{data}">')
-        out.append("</body></html>")
-        return "\n".join(out) + "\n"
+
+def cell_html(x) -> str:
+    if isinstance(x, Link):
+        return f'<a href="#{esc(x.href)}">{esc(x.text)}</a>'
+    if isinstance(x, Verdict):
+        return chip(x.verdict)
+    return esc(x)
+
+
+def chip(verdict: str, text: str | None = None) -> str:
+    return f'<span class="chip {verdict_class(verdict)}">{esc(text if text is not None else verdict)}</span>'
 
 
 def _render(job) -> bytes:
     from ..store import load_profile
 
-    name, builder, args, profiles, out_dir = job
-    extra = (partial(load_profile, out_dir),) if profiles else ()
-    return figures.png_bytes(getattr(figures, builder)(*args, *extra))
+    name, builder, args, kwargs, profiles, out_dir = job
+    if profiles:
+        kwargs = {**kwargs, "load_profile": partial(load_profile, out_dir)}
+    return figures.png_bytes(getattr(figures, builder)(*args, **kwargs))
 
 
 def _md_cell(x) -> str:
