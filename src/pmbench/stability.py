@@ -58,18 +58,28 @@ def stability_map(registry, case, solver, param, values, ns, out_dir, jobs=None,
     return store
 
 
+def _up_to_finest(ns, case) -> list:
+    """The map's resolutions, extended by the case's default resolutions above them (up to its finest)."""
+    ns = sorted(set(int(n) for n in ns))
+    if case is None:
+        return ns
+    return ns + [int(n) for n in sorted(case.run.resolutions) if n > ns[-1]]
+
+
 def default_plan(solver, cases):
-    """(case name, param, values, ns) of a solver's default map, or None."""
+    """(case name, param, values, ns) of a solver's default map, or None; the
+    resolutions reach the case's finest default n."""
     decl = stability_defaults(solver)
     if decl:
-        return decl["case"], decl.get("param", "cfl"), list(decl["values"]), list(decl.get("n", DEFAULT_NS))
+        ns = _up_to_finest(decl.get("n", DEFAULT_NS), cases.get(decl["case"]))
+        return decl["case"], decl.get("param", "cfl"), list(decl["values"]), ns
     table = parameter_table(solver)
     if "cfl" not in table:
         return None
     for name in sorted(cases):
         if supports(solver, cases[name]):
             c = float(table["cfl"].default)
-            return name, "cfl", [0.5 * c, c, 2 * c, 4 * c], list(DEFAULT_NS)
+            return name, "cfl", [0.5 * c, c, 2 * c, 4 * c], _up_to_finest(DEFAULT_NS, cases[name])
     return None
 
 
