@@ -254,12 +254,32 @@ def test_reference_errors_and_several_hosts_are_labelled(report_dir, tmp_path):
     assert "exact" not in sod_section.split("<figure>", 1)[0].lower().replace("exact-plus-bump", "")
     winners = page.split('<table class="winners">', 1)[1].split("</table>", 1)[0]
     assert "rho vs reference (fv-reference, n = 12800) (timings across hosts)" in winners
+    assert "wall [s] (fastest repeat) across hosts" in sod_section
 
 
 def test_report_rebuilds_the_same_page_without_solvers(report_dir):
     before = (report_dir / "index.html").read_bytes()
     pngs = {p.name: p.read_bytes() for p in (report_dir / "figures").glob("*.png")}
+    (report_dir / "figures" / "keys.json").unlink()  # draw every figure again
     proc = run_cli("report", report_dir, env={"PMBENCH_PLUGINS": ""})  # the test solvers are not even loadable now
     assert proc.returncode == 0, proc.stderr
     assert (report_dir / "index.html").read_bytes() == before
     assert {p.name: p.read_bytes() for p in (report_dir / "figures").glob("*.png")} == pngs
+
+
+def test_a_rebuild_draws_only_the_figures_whose_rows_changed(report_dir, tmp_path):
+    import json
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(report_dir, copy)
+    keys = json.loads((copy / "figures" / "keys.json").read_text())
+    frame = read_csv(copy / "results.csv")
+    frame.loc[(frame["case"] == "dam-break-dry") & (frame["n"] == 80), "l1_h"] *= 2
+    atomic_write_csv(copy / "results.csv", frame)
+    build_report(copy, jobs=1)
+    new = json.loads((copy / "figures" / "keys.json").read_text())
+    changed = {name for name in keys if keys[name] != new[name]}
+    assert changed == {"errors-dam-break-dry", "profile-dam-break-dry"}  # both take that case's rows
+    for name in ("errors-sod", "profile-sod", "scaling"):
+        assert (copy / "figures" / f"{name}.png").read_bytes() == (report_dir / "figures" / f"{name}.png").read_bytes()

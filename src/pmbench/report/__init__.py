@@ -17,6 +17,7 @@ from pathlib import Path
 
 from ..store import atomic_write_bytes, atomic_write_text
 from .data import ReportData, across_hosts, error_basis, load, primary
+from .figcache import KEYS_FILE, FigureCache
 from .page import Page, Verdict
 from .sections import (about_section, case_anchor, failures_section, floor_of, headline, overview_section,
                        scaling_section, stability_section, winners_section)
@@ -74,13 +75,16 @@ def build_report(out_dir, jobs: int | None = None) -> Path:
     page.render_images(out, jobs=jobs)
     figdir = out / "figures"
     figdir.mkdir(exist_ok=True)
-    keep = set()
+    keep = {KEYS_FILE}
     for name, png in page.images.items():
-        atomic_write_bytes(figdir / f"{name}.png", png)
-        keep.add(f"{name}.png")
-    for stale in figdir.glob("*.png"):
-        if stale.name not in keep:
+        path = figdir / f"{name}.png"
+        if not path.exists() or path.read_bytes() != png:
+            atomic_write_bytes(path, png)
+        keep.add(path.name)
+    for stale in figdir.iterdir():
+        if stale.is_file() and stale.name not in keep:
             stale.unlink()
+    FigureCache(out).save(page.keys)
     atomic_write_text(out / "index.md", page.markdown())
     atomic_write_text(out / "index.html", page.html())
     return out / "index.html"

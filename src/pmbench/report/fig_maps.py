@@ -28,12 +28,12 @@ def stability_figure(cells, param: str, title: str, default=None, field="", kind
     """``cells``: [(value, n, status, l1, kind, t)]; ``kinds``: the failure kinds in letter order."""
     values = sorted({c[0] for c in cells})
     ns = sorted({c[1] for c in cells})
-    width = min(COLUMN_IN, 2.4 + 1.05 * len(values))
-    leg_in = 0.3 + 0.2 * len(kinds)
-    height = 1.2 + 0.55 * len(ns) + leg_in
+    width = min(COLUMN_IN, 1.9 + 0.8 * len(values))
+    leg_in = (0.35 + 0.2 * len(kinds)) if kinds else 0.0
+    height = 1.45 + 0.55 * len(ns) + leg_in
     fig = plt.figure(figsize=(width, height))
-    ax = fig.add_axes([1.0 / width, (leg_in + 0.5) / height, 1 - 2.15 / width, 1 - (leg_in + 0.95) / height])
-    cax = fig.add_axes([1 - 0.95 / width, (leg_in + 0.5) / height, 0.12 / width, 1 - (leg_in + 0.95) / height])
+    ax = fig.add_axes([0.6 / width, (leg_in + 0.8) / height, 1 - 1.65 / width, 1 - (leg_in + 1.2) / height])
+    cax = fig.add_axes([1 - 0.9 / width, (leg_in + 0.8) / height, 0.12 / width, 1 - (leg_in + 1.2) / height])
     errs = [c[3] for c in cells if c[2] == "ok" and math.isfinite(c[3]) and c[3] > 0]
     lo, hi = (min(errs), max(errs)) if errs else (1e-3, 1e-1)
     if not hi > lo:

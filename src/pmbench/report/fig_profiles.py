@@ -76,7 +76,7 @@ def profile_figure(rows, fields, palette: Palette, load_profile, t_end=None, ref
     grid = fig.add_gridspec(nrows, ncols, width_ratios=widths, height_ratios=[1] * main_rows + [0.75] * fail_rows, left=0.065, right=0.99, top=1 - 0.3 / height,
                             bottom=(leg_in + 0.45) / height, hspace=0.42, wspace=0.22)
     handles, labels = [], []
-    when = f" = {t_end:g}" if t_end is not None else ""
+    when = f" = {t_end:.4g}" if t_end is not None else ""
     for j, f in enumerate(fields):
         ax = fig.add_subplot(grid[0, j if nf > 1 else 0])
         axz = None

@@ -131,10 +131,18 @@ def fewer_ticks(fig, nbins=5):
 
 
 def png_bytes(fig) -> bytes:
+    """The figure as a PNG at :data:`DPI` (pHYs says so), drawn once and stored with a
+    256-colour palette: a third of the bytes of RGBA for line plots, at no visible loss."""
+    from PIL import Image
+
     fewer_ticks(fig)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None}, pil_kwargs={"compress_level": 1})
+    fig.set_dpi(DPI)
+    fig.canvas.draw()
+    rgb = np.ascontiguousarray(np.asarray(fig.canvas.buffer_rgba())[..., :3])
     plt.close(fig)
+    img = Image.fromarray(rgb, "RGB").quantize(colors=256, method=Image.Quantize.FASTOCTREE)
+    buf = io.BytesIO()
+    img.save(buf, format="png", dpi=(DPI, DPI), compress_level=6)
     return buf.getvalue()
 
 

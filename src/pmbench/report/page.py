@@ -67,23 +67,35 @@ class Page:
     def end_details(self):
         self.add("/details")
 
-    def img(self, name, alt, builder: str, *args, profiles: bool = False, **kwargs):
+    def img(self, name, alt, builder: str, *args, profiles: bool = False, caption: bool = True, **kwargs):
         """A figure drawn later by ``figures.<builder>(*args, **kwargs[, load_profile=...])``."""
         self._jobs.append((name, builder, args, kwargs, profiles))
-        self.add("img", name, alt)
+        self.add("img", name, alt, caption)
 
     def render_images(self, out_dir, jobs: int | None = None) -> None:
-        """Draw every figure (in parallel processes when there are several cores), biggest first."""
+        """Draw every figure whose inputs changed since it was last drawn (:mod:`.figcache`),
+        in parallel processes when there are several cores, the largest first."""
+        from .figcache import FigureCache, job_key
+
+        cache = FigureCache(out_dir)
+        self.keys, todo = {}, []
+        for name, builder, args, kwargs, profiles in self._jobs:
+            key = self.keys[name] = job_key(out_dir, builder, args, kwargs, profiles)
+            png = cache.get(name, key)
+            if png is None:
+                todo.append((name, builder, args, kwargs, profiles, str(out_dir)))
+            else:
+                self.images[name] = png
+        todo.sort(key=lambda job: job[1] == "stability_figure")  # the big case figures first, small maps last
         jobs = max(1, int(jobs or os.cpu_count() or 1))
-        todo = [(name, builder, args, kwargs, profiles, str(out_dir))
-                for name, builder, args, kwargs, profiles in self._jobs]
         if jobs == 1 or len(todo) < 4:
             results = list(map(_render, todo))
         else:
-            with cf.ProcessPoolExecutor(max_workers=jobs) as pool:
+            with cf.ProcessPoolExecutor(max_workers=min(jobs, len(todo))) as pool:
                 results = list(pool.map(_render, todo, chunksize=1))
         for (name, *_), data in zip(todo, results):
             self.images[name] = data
+        self.drawn = len(todo)
 
     # --- HTML -----------------------------------------------------------------------
     def html(self) -> str:
@@ -121,14 +133,14 @@ class Page:
         out.append("</tbody></table>")
         return "".join(out)
 
-    def _html_img(self, name, alt):
+    def _html_img(self, name, alt, caption=True):
         from .figstyle import css_size
 
         data = self.images[name]
         w, h = css_size(data)
         b64 = base64.b64encode(data).decode("ascii")
-        return (f'<figure><img alt="{esc(alt)}" width="{w}" height="{h}" src="data:image/png;base64,{b64}">'
-                f"<figcaption>{esc(alt)}</figcaption></figure>")
+        cap = f"<figcaption>{esc(alt)}</figcaption>" if caption else ""
+        return f'<figure><img alt="{esc(alt)}" width="{w}" height="{h}" src="data:image/png;base64,{b64}">{cap}</figure>'
 
     # --- Markdown ---------------------------------------------------------------------
     def markdown(self) -> str:

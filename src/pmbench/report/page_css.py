@@ -55,6 +55,8 @@ table.winners td:first-child { white-space: nowrap; }
 p.note { font-size: 0.88em; color: #444; }
 p.basis { font-size: 0.9em; color: #5c3600; background: #fff7e6; padding: 3px 6px; }
 figure { margin: 0.5em 0 1.2em; }
+div.maps { display: flex; flex-wrap: wrap; gap: 0 18px; align-items: flex-start; }
+div.map { flex: 0 0 auto; max-width: 100%; }
 figure img { max-width: 100%; height: auto; display: block; }
 figcaption { font-size: 0.82em; color: #555; }
 details { margin: 0.4em 0 0.8em; }

@@ -130,13 +130,17 @@ def stability_section(page: Page, data: ReportData):
     page.p("Each map: one solver on one case over a parameter and n. Ok cells are coloured by their L1 error "
            "(value printed), failed cells hatched with a letter for the failure kind and the time it stopped; "
            "the framed column is the solver's default.", "note")
+    page.add("raw", '<div class="maps">', "")
     for (solver, case, param), g in stab.groupby(["solver", "case", "param"], sort=True):
         cells, kinds = _map_cells(data, g, case)
         default = _default_value(g, solver, param)
+        page.add("raw", '<div class="map">', "")
         page.h(4, f"{solver} on {case}: {param} × n", f"stability-{solver}-{case}-{param}", top=False)
         page.img(f"stability-{solver}-{case}-{param}", f"stability of {solver} on {case} over {param} and n",
                  "stability_figure", cells, param, f"{solver} on {case}", default=default,
-                 field=primary(data, case), kinds=kinds)
+                 field=primary(data, case), kinds=kinds, caption=False)
+        page.add("raw", "</div>", "")
+    page.add("raw", "</div>", "")
 
 
 def _map_cells(data, g, case):

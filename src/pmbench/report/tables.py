@@ -12,7 +12,7 @@ from functools import cached_property
 import pandas as pd
 
 from ..verdicts import EXPECTED, SEVERITY
-from .data import ReportData, error_basis, exact_floor, failure_kind, failure_time, num, primary
+from .data import ReportData, across_hosts, error_basis, exact_floor, failure_kind, failure_time, num, primary
 
 ORDER_GAP = 0.3  # fitted and last pairwise order further apart than this get a note
 DIAGNOSTIC_PREFIXES = ("blip_p", "wall_rho", "overshoot_", "tv_excess_", "front_rel_error")
@@ -163,8 +163,9 @@ def series_detail(s: Series, fit=float("nan"), last=float("nan")) -> str:
 
 def case_table(data: ReportData, case: str):
     """Per series: verdict, what it means, finest n, error, orders, drift, cost."""
+    hosts_note = " across hosts" if across_hosts(data.rows(case)) else ""
     headers = ["solver", "verdict", "detail", "n (ok / failed)", f"L1 error of {primary(data, case)} at finest ok n",
-               "order (fit)", "order (last pair)", "max |drift|", "wall [s] (min)"]
+               "order (fit)", "order (last pair)", "max |drift|", f"wall [s] (fastest repeat){hosts_note}"]
     rows, classes = [], []
     for s in series_of(data, case):
         fit, last = orders(data, s)
@@ -227,18 +228,23 @@ def failure_groups(data: ReportData):
     failed = data.results[data.results["status"] != "ok"]
     for (case, series), g in failed.groupby(["case", "series"], sort=True):
         g = g.sort_values("n")
-        when = []
-        for _, r in g.iterrows():
-            t = failure_time(r)
-            when.append(f"n={int(r['n'])}: t={t:.4g}" if math.isfinite(t) else f"n={int(r['n'])}: -")
+        ts = [failure_time(r) for _, r in g.iterrows()]
+        finite = [t for t in ts if math.isfinite(t)]
+        if not finite:
+            when = "-"
+        elif len(finite) == len(ts) and len(ts) > 1 and max(ts) - min(ts) <= 1e-2 * max(abs(max(ts)), 1e-300):
+            when = f"{ts[-1]:.3g} at every n"
+        else:
+            when = ", ".join(f"{t:.3g}" if math.isfinite(t) else "-" for t in ts)
         verdict = min(g["verdict"], key=SEVERITY.get)
-        row = [case, series, verdict, ns_text(g["n"]), failure_kind(g["reason"].iloc[-1]), "; ".join(when),
+        kinds = "; ".join(dict.fromkeys(failure_kind(r) for r in g["reason"][::-1]))
+        row = [case, series, verdict, ns_text(g["n"]), kinds, when,
                str(g["reason"].iloc[-1])]
         (expected if (g["verdict"] == EXPECTED).all() else unexpected).append(row)
     return unexpected, expected
 
 
-FAILURE_HEADERS = ["case", "solver", "verdict", "n", "kind", "stopped at", "reason (finest n)"]
+FAILURE_HEADERS = ["case", "solver", "verdict", "n", "kind", "stopped at t (per n)", "reason (finest n)"]
 
 
 def diagnostics_table(data: ReportData, case: str):

@@ -91,4 +91,7 @@ def winner_cell(entry) -> str:
     t = ("≤ " if cost.upper_bound else "") + fmt(cost.seconds, "t")
     if not runner:
         return f"{best}: {t} (the only one)"
-    return f"{best}: {t}, ×{ratio:.2g} faster than {runner}" if ratio >= 1.05 else f"{best}: {t}, tied with {runner}"
+    if ratio < 1.05:
+        return f"{best}: {t}, tied with {runner}"
+    factor = f"{ratio:.1f}" if ratio < 10 else f"{ratio:.0f}"
+    return f"{best}: {t}, {factor}× faster than {runner}"
