@@ -59,7 +59,7 @@ def profile_figure(rows, fields, palette: Palette, load_profile, t_end=None, ref
     ok, failed, stateless = series_profiles(rows, load_profile)
     styles = series_styles(palette, rows)
     nf = max(1, len(fields))
-    exact_name = f"reference {reference}" if reference else "exact"
+    exact_name = (reference[3:] if reference.startswith("vs ") else reference) if reference else "exact"
     zoom = any("zoom_x" in p for *_, p in ok)
     # layout: one field -> [t_end | zoom]; several -> a row of t_end panels, a row of zooms
     if nf == 1:

@@ -8,7 +8,7 @@ import math
 
 from ..verdicts import FAILS, UNEXPECTED, UNEXPECTED_PASS, VERDICTS
 from .colors import VERDICT_NOTE
-from .data import ReportData, exact_floor, failure_kind, failure_time, num, primary, verdict_counts
+from .data import ReportData, error_basis, exact_floor, failure_kind, failure_time, num, primary, verdict_counts
 from .page import TOP, Link, Page, Verdict, chip, esc
 from .tables import FAILURE_HEADERS, failure_groups, overview
 from .winners import TOLERANCES, winner_cell, winners
@@ -138,7 +138,8 @@ def stability_section(page: Page, data: ReportData):
         page.h(4, f"{solver} on {case}: {param} × n", f"stability-{solver}-{case}-{param}", top=False)
         page.img(f"stability-{solver}-{case}-{param}", f"stability of {solver} on {case} over {param} and n",
                  "stability_figure", cells, param, f"{solver} on {case}", default=default,
-                 field=primary(data, case), kinds=kinds, caption=False)
+                 field=(primary(data, case) + (f" {error_basis(g)}" if error_basis(g) else "")), kinds=kinds,
+                 caption=False)
         page.add("raw", "</div>", "")
     page.add("raw", "</div>", "")
 
