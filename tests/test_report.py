@@ -233,7 +233,8 @@ def test_a_folder_without_verdicts_reads_failed_rows_as_unexpected(report_dir, t
     old.mkdir()
     frame = read_csv(report_dir / "results.csv").drop(columns=["verdict", "verdict_detail"], errors="ignore")
     atomic_write_csv(old / "results.csv", frame)
-    build_report(old, jobs=1)
+    proc = run_cli("report", old)  # a process of its own: it imports pmbench.convergence, which shadows the function
+    assert proc.returncode == 0, proc.stderr
     page = (old / "index.html").read_text()
     assert ">1 unexpected failure<" in page and f">{frame.groupby(['case', 'solver']).ngroups - 1} no expectation<" in page
 
@@ -246,7 +247,8 @@ def test_reference_errors_and_several_hosts_are_labelled(report_dir, tmp_path):
     frame.loc[sod, "error_basis"] = "vs reference (fv-reference, n = 12800)"
     frame.loc[sod & (frame["solver"] == "sleeper"), "host"] = "node-b"
     atomic_write_csv(ref / "results.csv", frame)
-    build_report(ref, jobs=1)
+    proc = run_cli("report", ref)
+    assert proc.returncode == 0, proc.stderr
     page = (ref / "index.html").read_text()
     sod_section = page.split('id="case-sod"', 1)[1].split('id="stability"', 1)[0]
     assert "Errors of this case are measured vs reference (fv-reference, n = 12800)" in sod_section

@@ -137,14 +137,17 @@ def _case_meta(results: pd.DataFrame, info: dict) -> dict:
 
 def load(out_dir) -> ReportData:
     """Everything the page shows, read from ``out_dir`` (no solver runs)."""
-    from ..convergence import convergence_table
-
     out = Path(out_dir)
     results = _with_verdicts(read_results(out / "results.csv"))
     results["series"] = _series_labels(results) if len(results) else pd.Series(dtype=object)
     results["failed_at"] = [failure_time(r) if r["status"] != "ok" else float("nan")
                             for r in results.to_dict("records")]
-    conv = read_csv(out / "convergence.csv") if (out / "convergence.csv").exists() else convergence_table(results)
+    if (out / "convergence.csv").exists():
+        conv = read_csv(out / "convergence.csv")
+    else:  # an older folder: the orders from its rows (imported here only: the module's name shadows
+        from ..convergence import convergence_table  # the function pmbench.convergence once imported)
+
+        conv = convergence_table(results)
     if len(conv):
         conv["variant"] = conv["variant"].astype(str)
         conv["params"] = conv["params"].replace("", "{}")

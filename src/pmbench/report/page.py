@@ -112,7 +112,7 @@ class Page:
 
     def _html_h(self, level, text, anchor, top):
         aid = f' id="{esc(anchor)}"' if anchor else ""
-        link = f' <a class="top" href="#{TOP}">↑ top</a>' if top else ""
+        link = f'<a class="top" href="#{TOP}">↑ top</a>' if top else ""
         return f"<h{level}{aid}>{esc(text)}{link}</h{level}>"
 
     def _html_p(self, text, cls):

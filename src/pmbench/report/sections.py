@@ -187,7 +187,7 @@ def scaling_section(page: Page, data: ReportData):
                      fmt(float(g["exponent"].iloc[0]), "o"), fmt(float(g["exponent_per_step"].iloc[0]), "o"),
                      f"{g['expected_kind'].iloc[0]} n^{g['expected_exponent'].iloc[0]:g}",
                      "across hosts" if len(hosts) > 1 else ", ".join(hosts)])
-    page.table(["case", "solver", "n", "exponent of total time", "exponent per step", "expected", "host"], rows)
+    page.table(["case", "solver", "n", "exponent (total)", "exponent (per step)", "expected", "host"], rows)
 
 
 def failures_section(page: Page, data: ReportData):

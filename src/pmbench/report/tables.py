@@ -6,6 +6,7 @@ overview grid; failures and diagnostics grouped per series."""
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -118,6 +119,12 @@ def order_note(fit: float, last: float) -> str:
     return ""
 
 
+def wall_of(row) -> float:
+    """The fastest repeat's wall time (older folders: the one measured)."""
+    w = num(row, "wall_s_min")
+    return w if math.isfinite(w) else num(row, "wall_s")
+
+
 def max_drift(s: Series) -> float:
     fin = s.finest_ok
     if fin is None:
@@ -156,9 +163,14 @@ def failure_summary(s: Series) -> str:
 
 def series_detail(s: Series, fit=float("nan"), last=float("nan")) -> str:
     """What a reader needs beside the verdict: the bounds missed, the failures (once, not per n), the note."""
-    detail = "" if s.detail.startswith("failed") or "failed: " in s.detail else s.detail
-    parts = [detail, failure_summary(s) if s.failed_ns else "", s.note, "" if s.exact else order_note(fit, last)]
-    return "; ".join(p for p in parts if p)
+    kept = []
+    for part in s.detail.split("; "):
+        if part.startswith("failed: "):
+            continue  # a failed row's reason: said once by the failure summary
+        m = re.match(r"(failed for another reason than '.*?')", part)
+        kept.append(m.group(1) if m else part)
+    parts = [*kept, failure_summary(s) if s.failed_ns else "", s.note, "" if s.exact else order_note(fit, last)]
+    return "; ".join(dict.fromkeys(p for p in parts if p))
 
 
 def case_table(data: ReportData, case: str):
@@ -177,7 +189,7 @@ def case_table(data: ReportData, case: str):
         at_floor = "round-off" if error_basis(s.rows) else "exact"
         rows.append([s.label, s.verdict, detail, n_text, error_text(s), at_floor if s.exact else fmt(fit, "o"),
                      at_floor if s.exact else fmt(last, "o"), fmt(max_drift(s), "e"),
-                     fmt(num(fin, "wall_s_min"), "s") if fin is not None else ""])
+                     fmt(wall_of(fin), "s") if fin is not None else ""])
         classes.append(s.verdict)
     return headers, rows, classes
 
