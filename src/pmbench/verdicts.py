@@ -23,6 +23,7 @@ judged only when all of them ran ok). :data:`GATING` verdicts make
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pandas as pd
@@ -159,12 +160,28 @@ def judge(results: pd.DataFrame, cases: dict, own_params: dict | None = None) ->
         problems = order_problems(case, exp, g) if exp is not None and worst in (PASS, FAILS) else []
         if problems:
             worst = FAILS
-        details = list(dict.fromkeys(problems + [d for v, d in judged if v == worst and d]))
+        details = problems + _merge_by_n([d for v, d in judged if v == worst and d])
         if len(details) > 2:
             details = details[:2] + [f"and {len(details) - 2} more"]
         groups.append(dict(zip(GROUP, key), verdict=worst, verdict_detail="; ".join(details)[:1000],
                            runs=len(g), n_max=int(g["n"].max()), note=exp.note if exp is not None else ""))
     return frame, pd.DataFrame(groups)
+
+
+def _merge_by_n(details: list[str]) -> list[str]:
+    """Details that differ only in their n, said once: 'failed at n = 40, 80: reason'."""
+    merged: dict[tuple, list[int]] = {}
+    for d in details:
+        for part in d.split("; "):
+            m = re.match(r"^(.*?)at n = (\d+)(.*)$", part)
+            key = (m.group(1), m.group(3)) if m else (part, None)
+            merged.setdefault(key, [])
+            if m:
+                merged[key].append(int(m.group(2)))
+    out = []
+    for (head, tail), ns in merged.items():
+        out.append(head if tail is None else f"{head}at n = {', '.join(map(str, sorted(set(ns))))}{tail}")
+    return out
 
 
 def counts(groups: pd.DataFrame) -> dict[str, int]:
