@@ -108,12 +108,15 @@ def pressure_function(p: float, state: GasState, gamma: float) -> tuple[float, f
 
 def two_rarefaction_pressure(left: GasState, right: GasState, gamma: float) -> float:
     """``p_TR = ((c_L + c_R - (gamma-1)/2 (u_R - u_L)) / (c_L/p_L^z + c_R/p_R^z))^(1/z)``,
-    exact when both waves are rarefactions (nan if a side has ``p = 0``)."""
+    exact when both waves are rarefactions (nan if a side has ``p = 0`` or it overflows)."""
     if left.p <= 0.0 or right.p <= 0.0:
         return math.nan
     z = (gamma - 1.0) / (2.0 * gamma)
     num = left.c + right.c - 0.5 * (gamma - 1.0) * (right.u - left.u)
-    return (num / (left.c / left.p**z + right.c / right.p**z)) ** (1.0 / z)
+    try:  # a power 1/z = 2 gamma/(gamma - 1) overflows for gamma near 1
+        return (num / (left.c / left.p**z + right.c / right.p**z)) ** (1.0 / z)
+    except (OverflowError, ZeroDivisionError):
+        return math.nan
 
 
 def star_pressure(left: GasState, right: GasState, gamma: float) -> float:

@@ -27,16 +27,40 @@ def check_time(t: float) -> float:
     return t
 
 
+class NotConverged(ArithmeticError):
+    """The star-state iteration found no root to the requested precision (a
+    state beyond what double precision resolves); an ArithmeticError, so the
+    harness records "no exact solution for this state" instead of an error."""
+
+
+# below this, a bracket [0, hi] is split as if it were [TINY, hi]
+TINY = 1e-300
+
+
+def _split(lo: float, hi: float) -> float:
+    """The point that halves the bracket: geometrically when it spans more than
+    a factor 4 (a bracket [0, 1e260] is searched in ~10 steps, not ~900), else
+    arithmetically."""
+    base = lo if lo > 0.0 else TINY
+    if 0.0 <= lo and hi > 4.0 * base and math.isfinite(hi):
+        return math.sqrt(base) * math.sqrt(hi)
+    return 0.5 * lo + 0.5 * hi
+
+
 def safeguarded_newton(func, lo: float, hi: float, guess: float, rtol: float = NEWTON_RTOL,
                        max_iter: int = NEWTON_MAX_ITER) -> float:
     """Root of an increasing function on the bracket ``(lo, hi)``.
 
     ``func(x) -> (f, f')`` with ``f(lo) < 0 < f(hi)``. Newton steps
     ``x <- x - f/f'``; the bracket shrinks with the sign of every ``f``, and a
-    step that leaves it is replaced by bisection. Stops when the relative
-    change ``|dx| <= rtol |x|`` (or ``f == 0``).
+    step that leaves it, or that is not half the step before the last one
+    (slow Newton, as in Numerical Recipes' ``rtsafe``), is replaced by
+    splitting the bracket (:func:`_split`). Stops when the relative change
+    ``|dx| <= rtol |x|``, when the bracket is that narrow, or when ``f == 0``;
+    raises :class:`NotConverged` after ``max_iter`` steps.
     """
-    x = guess if lo < guess < hi else 0.5 * (lo + hi)
+    x = guess if lo < guess < hi else _split(lo, hi)
+    dx_last = dx_before = math.inf
     for _ in range(max_iter):
         f, df = func(x)
         if f == 0.0:
@@ -46,12 +70,13 @@ def safeguarded_newton(func, lo: float, hi: float, guess: float, rtol: float = N
         else:
             hi = x
         x_new = x - f / df if (df > 0.0 and math.isfinite(df)) else math.nan
-        if not (lo < x_new < hi):
-            x_new = 0.5 * (lo + hi)
-        if abs(x_new - x) <= rtol * abs(x_new):
+        if not (lo < x_new < hi and abs(x_new - x) <= 0.5 * abs(dx_before)):
+            x_new = _split(lo, hi)
+        dx_before, dx_last = dx_last, x_new - x
+        if abs(dx_last) <= rtol * abs(x_new) or hi - lo <= rtol * abs(x_new):
             return x_new
         x = x_new
-    raise RuntimeError(f"safeguarded Newton did not converge in {max_iter} iterations (bracket [{lo}, {hi}])")
+    raise NotConverged(f"safeguarded Newton did not converge in {max_iter} iterations (bracket [{lo:.6g}, {hi:.6g}])")
 
 
 class SelfSimilarSolution:
