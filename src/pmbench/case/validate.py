@@ -116,7 +116,7 @@ class _Validator:
 
     def name(self, table, key, label):
         val = self.string(table, key, label)
-        if len(val) > MAX_NAME or not NAME_RE.match(val):
+        if len(val) > MAX_NAME or not NAME_RE.fullmatch(val):
             self.fail(label, f"a name of at most {MAX_NAME} letters, digits, '-', '_' or '.'", val)
         return val
 
@@ -343,9 +343,11 @@ def _solver_overrides(v: _Validator, t: Mapping):
             if key == "variants":
                 if not isinstance(val, Mapping) or not all(isinstance(x, Mapping) for x in val.values()):
                     v.fail(f"[solver.{name}.variants]", "a table of named tables of parameter overrides", val)
-                for label in val:
-                    if not len(label) <= MAX_NAME and NAME_RE.match(label):
-                        v.fail(f"[solver.{name}.variants].{label}", "a label of letters, digits, '-', '_' or '.'", label)
+                for label in val:  # a label names the variant's profile folder: no '/', no '..'
+                    if len(label) > MAX_NAME or not NAME_RE.fullmatch(label):
+                        v.fail(f"[solver.{name}.variants]",
+                               f"labels of at most {MAX_NAME} letters, digits, '-', '_' or '.' (starting with a letter "
+                               "or digit)", label)
                 variants[name] = {label: dict(over) for label, over in val.items()}
             else:
                 base[key] = val
