@@ -26,7 +26,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
-from .model import CaseError
+from .model import CaseError, key_text
 from .numbers import is_number
 
 ROUND_OFF = 1e-12
@@ -70,8 +70,8 @@ def _table_of_numbers(source, label, v, names, what, positive=True) -> dict:
     out = {}
     for k, x in v.items():
         if names is not None and k not in names:
-            raise CaseError(f"{source}: {label}.{k} is not a {what} of this case (expected one of {', '.join(names)})")
-        out[str(k)] = _number(source, f"{label}.{k}", x, positive)
+            raise CaseError(f"{source}: {label}.{key_text(k)} is not a {what} of this case (expected one of {', '.join(names)})")
+        out[str(k)] = _number(source, f"{label}.{key_text(k)}", x, positive)
     return out
 
 
@@ -80,7 +80,7 @@ def _one(source: str, label: str, t, fields, totals) -> Expectation:
         raise CaseError(f"{source}: [{label}] must be a table of expectations, got {t!r}"[:300])
     unknown = sorted(set(t) - set(KEYS))
     if unknown:
-        raise CaseError(f"{source}: [{label}].{unknown[0]} is not a known key (expected one of {', '.join(KEYS)})")
+        raise CaseError(f"{source}: [{label}].{key_text(unknown[0])} is not a known key (expected one of {', '.join(KEYS)})")
     kw: dict[str, Any] = {}
     for key in FIELD_KEYS:
         if key in t:
@@ -103,7 +103,7 @@ def _one(source: str, label: str, t, fields, totals) -> Expectation:
         if key in t:
             kw[key] = _table_of_numbers(source, f"[{label}].{key}", t[key], None, "result column", positive=False)
     if "note" in t:
-        if not isinstance(t["note"], str) or len(t["note"]) > 300:
+        if not isinstance(t["note"], str) or len(t["note"]) > 300 or "\n" in t["note"]:
             raise CaseError(f"{source}: [{label}].note must be one line of text")
         kw["note"] = t["note"]
     exp = Expectation(**kw)
@@ -119,13 +119,14 @@ def parse_expectations(source: str, t, fields, totals) -> dict[str, dict[str, Ex
         raise CaseError(f"{source}: [expect] must be a table of solver tables, got {t!r}"[:300])
     out: dict[str, dict[str, Expectation]] = {}
     for solver, table in t.items():
+        solver_key = key_text(solver)
         if not isinstance(table, Mapping):
-            raise CaseError(f"{source}: [expect.{solver}] must be a table of expectations, got {table!r}"[:300])
+            raise CaseError(f"{source}: [expect.{solver_key}] must be a table of expectations, got {table!r}"[:300])
         base = {k: v for k, v in table.items() if k != "variants"}
-        out[solver] = {"": _one(source, f"expect.{solver}", base, fields, totals)} if base else {}
+        out[solver] = {"": _one(source, f"expect.{solver_key}", base, fields, totals)} if base else {}
         variants = table.get("variants", {})
         if not isinstance(variants, Mapping):
-            raise CaseError(f"{source}: [expect.{solver}.variants] must be a table of variant tables")
+            raise CaseError(f"{source}: [expect.{solver_key}.variants] must be a table of variant tables")
         for label, vt in variants.items():
-            out[solver][label] = _one(source, f"expect.{solver}.variants.{label}", vt, fields, totals)
+            out[solver][label] = _one(source, f"expect.{solver_key}.variants.{key_text(label)}", vt, fields, totals)
     return out

@@ -5,6 +5,7 @@ validated. Cases are built by :mod:`.validate` from a dict, which
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
@@ -18,6 +19,19 @@ INITIAL_KINDS = ("riemann", "piecewise_linear", "expression")
 
 class CaseError(ValueError):
     """A case file (or dict) that does not follow the schema; the message is one sentence."""
+
+
+_PLAIN_KEY = re.compile(r"[A-Za-z0-9_.*-]{1,60}")
+
+
+def key_text(key) -> str:
+    """A table key as a message shows it: bare when it is a short plain name,
+    else quoted and shortened (a key may hold a newline or a megabyte)."""
+    text = str(key)
+    if _PLAIN_KEY.fullmatch(text):
+        return text
+    shown = repr(text)
+    return shown if len(shown) <= 60 else shown[:56] + " ..."
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,7 @@ from ..expressions import ALLOWED_SUMMARY, Expression, ExpressionError
 from ..models import SYSTEMS, EquationSystem
 from .expect import parse_expectations
 from .numbers import LARGEST, NUMBER, SMALLEST, is_number  # noqa: F401  (SMALLEST re-exported)
-from .model import BOUNDARIES, INITIAL_KINDS, Case, CaseError, Domain, Initial, Run
+from .model import BOUNDARIES, INITIAL_KINDS, Case, CaseError, Domain, Initial, Run, key_text
 from .read import read_case_dict
 
 NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -68,8 +68,8 @@ def case_from_dict(data: Mapping[str, Any], source: str = "<dict>") -> Case:
     for sname, table in expect.items():
         for label in table:
             if label and label not in variants.get(sname, {}):
-                raise CaseError(f"{source}: [expect.{sname}.variants.{label}] names no variant of {sname} in this case "
-                                f"(its variants: {', '.join(variants.get(sname, {})) or 'none'})")
+                raise CaseError(f"{source}: [expect.{key_text(sname)}.variants.{key_text(label)}] names no variant of "
+                                f"{key_text(sname)} in this case (its variants: {', '.join(variants.get(sname, {})) or 'none'})")
     return Case(name=name, title=title, purpose=purpose, equations=equations, parameters=parameters,
                 domain=domain, initial=initial, run=run, solver=solver, variants=variants, expect=expect,
                 source=source)
@@ -171,7 +171,7 @@ def _domain(v: _Validator, t: Mapping) -> Domain:
 def _no_unknown(v: _Validator, t: Mapping, allowed: set, where: str):
     extra = sorted(set(t) - allowed)
     if extra:
-        raise CaseError(f"{v.source}: {where}.{extra[0]} is not a known key (expected one of {', '.join(sorted(allowed))})")
+        raise CaseError(f"{v.source}: {where}.{key_text(extra[0])} is not a known key (expected one of {', '.join(sorted(allowed))})")
 
 
 def _expression(v: _Validator, value, label: str) -> Expression:
@@ -181,7 +181,7 @@ def _expression(v: _Validator, value, label: str) -> Expression:
         return Expression(value)
     except ExpressionError as exc:
         raise CaseError(
-            f"{v.source}: {label} must be an expression in x using {ALLOWED_SUMMARY}, got {value!r} ({exc})"
+            f"{v.source}: {label} must be an expression in x using {ALLOWED_SUMMARY}, got {_short(value, 120)} ({exc})"
         ) from None
 
 
@@ -226,7 +226,7 @@ def _state(v: _Validator, system: EquationSystem, params: dict, t, label: str) -
         v.fail(label, "a table of " + ", ".join(system.fields), t)
     for key in t:
         if key not in system.fields:
-            raise CaseError(f"{v.source}: {label}.{key} is not a field of {system.name} (expected {', '.join(system.fields)})")
+            raise CaseError(f"{v.source}: {label}.{key_text(key)} is not a field of {system.name} (expected {', '.join(system.fields)})")
     out = {}
     for f in system.fields:
         if f not in t:
@@ -337,15 +337,15 @@ def _solver_overrides(v: _Validator, t: Mapping):
         if len(name) > MAX_NAME:
             v.fail("[solver]", f"solver names of at most {MAX_NAME} characters", name)
         if not isinstance(table, Mapping):
-            v.fail(f"[solver.{name}]", "a table of parameter overrides", table)
+            v.fail(f"[solver.{key_text(name)}]", "a table of parameter overrides", table)
         base = {}
         for key, val in table.items():
             if key == "variants":
                 if not isinstance(val, Mapping) or not all(isinstance(x, Mapping) for x in val.values()):
-                    v.fail(f"[solver.{name}.variants]", "a table of named tables of parameter overrides", val)
+                    v.fail(f"[solver.{key_text(name)}.variants]", "a table of named tables of parameter overrides", val)
                 for label in val:  # a label names the variant's profile folder: no '/', no '..'
                     if len(label) > MAX_NAME or not NAME_RE.fullmatch(label):
-                        v.fail(f"[solver.{name}.variants]",
+                        v.fail(f"[solver.{key_text(name)}.variants]",
                                f"labels of at most {MAX_NAME} letters, digits, '-', '_' or '.' (starting with a letter "
                                "or digit)", label)
                 variants[name] = {label: dict(over) for label, over in val.items()}
