@@ -784,9 +784,15 @@ class LaxOleinik(_LineBreakpoints, ExactSolution):
     (differences of the Hopf-Lax potential). ``sample`` at a shock position
     gives whichever side round-off favours. A nonconvex flux raises
     :class:`ExactNotAvailable`.
+
+    Memory: a periodic solution at time t holds ``(2K + 1)`` copies of the
+    data's breakpoints (about 150 bytes each at the peak of an evaluation); past
+    :attr:`max_sources` breakpoints (~630 MB) the time is refused with
+    ExactNotAvailable before anything is allocated: for sin(2 pi x) on [0, 1]
+    (131073 breakpoints) that is beyond about 14 domain crossings.
     """
 
-    max_sources = 20_000_000
+    max_sources = 2**22
 
     def __init__(self, flux, points, values, domain=None, *, kinks: bool = True, detection_points: int | None = None):
         flux = _as_flux(flux)
@@ -857,8 +863,17 @@ class LaxOleinik(_LineBreakpoints, ExactSolution):
         return max(abs(float(_speed(self.flux.kind, self._vmin))), abs(float(_speed(self.flux.kind, self._vmax))))
 
     def _replicas(self, t: float) -> int:
-        """Periods repeated on each side: K = ceil(t max|f'| / L) + 1."""
-        return int(math.ceil(t * self._max_speed() / self.period)) + 1
+        """Periods repeated on each side: K = ceil(t max|f'| / L) + 1; raises
+        ExactNotAvailable, before anything is allocated, when the repeated data
+        would hold more than :attr:`max_sources` breakpoints."""
+        periods = t * self._max_speed() / self.period
+        size = (2.0 * (math.ceil(periods) + 1.0) + 1.0) * self._p.size if math.isfinite(periods) else math.inf
+        if size + 2 > self.max_sources:
+            raise ExactNotAvailable(
+                f"t = {t:g} needs the periodic data repeated over about {2 * periods:.3g} periods "
+                f"({size:.3g} breakpoints); this exact solution handles at most {self.max_sources:.3g}"
+            )
+        return int(math.ceil(periods)) + 1
 
     def _data_line(self, K: int):
         """Breakpoints and oriented values of the data the minimisation sees, and
@@ -885,11 +900,6 @@ class LaxOleinik(_LineBreakpoints, ExactSolution):
             return self._sources_cache[K]
         P, W, V = self._data_line(K)
         n = P.size
-        if (n - 1) + 2 > self.max_sources:
-            raise ExactNotAvailable(
-                f"t = {t:g} needs the periodic data repeated over {2 * K + 1} periods ({n} breakpoints); "
-                "that is more than this exact solution handles"
-            )
         dp = np.diff(P)
         jump = dp == 0
         keep = ~jump | (W[:-1] != W[1:])
