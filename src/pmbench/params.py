@@ -26,6 +26,18 @@ class ParameterError(ValueError):
     """A parameter that does not exist, or a value it does not admit; one sentence."""
 
 
+def _shown(value, limit: int = 80) -> str:
+    """A value (or a key) as a message quotes it: its repr, shortened (a case
+    file can hand over a megabyte of text or a 3000-element list)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 4] + " ..."
+
+
+def _key(key) -> str:
+    text = str(key)
+    return text if text.isidentifier() and len(text) <= 60 else _shown(text, 60)
+
+
 @dataclass(frozen=True)
 class Param:
     """A parameter: ``default`` (None: required), ``description`` (one line),
@@ -81,9 +93,9 @@ def _finite_float(value, what: str) -> float:
     try:
         f = float(value)
     except (TypeError, ValueError, OverflowError):
-        raise ParameterError(f"{what} must be a number, got {value!r}") from None
+        raise ParameterError(f"{what} must be a number, got {_shown(value)}") from None
     if not math.isfinite(f) or abs(f) >= LARGEST:
-        raise ParameterError(f"{what} must be a finite number with |value| < {LARGEST:g}, got {value!r}")
+        raise ParameterError(f"{what} must be a finite number with |value| < {LARGEST:g}, got {_shown(value)}")
     return f
 
 
@@ -96,21 +108,21 @@ def coerce(value: Any, default: Any, what: str):
             return True
         if isinstance(value, str) and value.lower() in ("false", "0", "no", "off"):
             return False
-        raise ParameterError(f"{what} must be true or false, got {value!r}")
+        raise ParameterError(f"{what} must be true or false, got {_shown(value)}")
     if isinstance(default, int):
         if isinstance(value, bool) or isinstance(value, str) and len(value) > 40:
-            raise ParameterError(f"{what} must be an integer, got {value!r}")
+            raise ParameterError(f"{what} must be an integer, got {_shown(value)}")
         f = _finite_float(value, what)
         if not f.is_integer():
-            raise ParameterError(f"{what} must be an integer, got {value!r}")
+            raise ParameterError(f"{what} must be an integer, got {_shown(value)}")
         return int(f)
     if isinstance(default, float) or (default is None and _looks_numeric(value)):
         if isinstance(value, bool):
-            raise ParameterError(f"{what} must be a number, got {value!r}")
+            raise ParameterError(f"{what} must be a number, got {_shown(value)}")
         return _finite_float(value, what)
     if isinstance(default, str):
         if not isinstance(value, str):
-            raise ParameterError(f"{what} must be a string, got {value!r}")
+            raise ParameterError(f"{what} must be a string, got {_shown(value)}")
         return value
     return value
 
@@ -132,7 +144,7 @@ def resolve(table: dict[str, Param], layers: Iterable[tuple[str, dict]], owner: 
     params = {k: p.default for k, p in table.items()}
     for where, overrides in layers:
         for key, value in (overrides or {}).items():
-            label = f"{where}{key}" if where else f"parameter '{key}' of {owner}"
+            label = f"{where}{_key(key)}" if where else f"parameter '{_key(key)}' of {owner}"
             if key not in table:
                 known = ", ".join(table) or "none"
                 raise ParameterError(f"{label} is not a parameter of {owner} (its parameters: {known})")
@@ -140,7 +152,7 @@ def resolve(table: dict[str, Param], layers: Iterable[tuple[str, dict]], owner: 
             value = coerce(value, spec.default, label)
             problem = spec.problem(value)
             if problem:
-                raise ParameterError(f"{label} must be {problem}, got {value!r}")
+                raise ParameterError(f"{label} must be {problem}, got {_shown(value)}")
             params[key] = value
     return params
 
