@@ -7,7 +7,11 @@ an exception (``SystemExit`` and, inside a worker process,
 memory, the time limit, and a malformed result — not a Result, an unknown
 status, a missing or mis-sized field, non-finite values or positions, no
 particles, positions out of order, a final time short of ``t_end`` without a
-reason.
+reason, malformed records (``steps`` not a whole number, ``events`` or
+``diagnostics`` not tables of numbers, a ``history`` without ``t``; cell
+edges, volumes or masses of the wrong size) or a reconstruction that fails
+on a probe grid. A failed result keeps its reason; records it got wrong are
+dropped, so its row is still written.
 
 Timing: the wall time of ``solve`` alone. A run shorter than
 :data:`REPEAT_BELOW` seconds is repeated (up to :data:`MAX_REPEATS` times,
@@ -23,9 +27,10 @@ import math
 import os
 import time
 import traceback
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
+import pandas as pd
 
 from .. import runtime
 from ..result import Result
@@ -55,6 +60,60 @@ def _one_line(value: Any) -> str:
     return lines[0][:500] if lines else ""
 
 
+_NUMBER = (int, float, np.integer, np.floating)
+
+
+def _records_problem(res: Result) -> tuple[str, str] | None:
+    """(attribute, what it must be) for the first malformed record of a Result, or None."""
+    if isinstance(res.steps, bool) or not isinstance(res.steps, (int, np.integer)) or res.steps < 0:
+        return "steps", "a whole number >= 0"
+    if not isinstance(res.events, Mapping):
+        return "events", "a table of counts"
+    if not isinstance(res.diagnostics, Mapping) or not all(
+            isinstance(v, _NUMBER) and not isinstance(v, bool) for v in res.diagnostics.values()):
+        return "diagnostics", "a table of numbers"
+    if res.history is not None and not (isinstance(res.history, pd.DataFrame) and "t" in res.history.columns):
+        return "history", "a DataFrame with a column t"
+    return None
+
+
+def _drop_bad_records(res: Result) -> None:
+    """Reset the records of a failed result that the row could not be written from."""
+    defaults = {"steps": 0, "events": {}, "diagnostics": {}, "history": None}
+    while (problem := _records_problem(res)) is not None:
+        setattr(res, problem[0], defaults[problem[0]])
+
+
+def _arrays_problem(case, res: Result, x: np.ndarray) -> str | None:
+    """What is wrong with an ok result's cell edges, volumes, masses and
+    reconstruction (called on a probe grid), or None."""
+    sizes = {"cell_edges": x.size + 1, "volume": x.size, "mass": x.size}
+    for attr, size in sizes.items():
+        value = getattr(res, attr)
+        if value is None:
+            continue
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            return f"its {attr} are not numbers"
+        if arr.shape != (size,) or not np.all(np.isfinite(arr)):
+            return f"its {attr} must be {size} finite numbers, got shape {arr.shape}"
+        if attr == "cell_edges" and np.any(np.diff(arr) <= 0):
+            return "its cell_edges are not increasing"
+    if res.reconstructor is not None and not callable(res.reconstructor):
+        return "its reconstructor is not callable"
+    probe = np.linspace(*case.domain.x, 7)
+    try:
+        rec = res.reconstruct(probe)
+    except (Exception, SystemExit) as exc:  # a plugin's reconstructor: its bug is a failed row
+        return f"its reconstruction failed ({type(exc).__name__}: {_one_line(str(exc))[:200]}{_where(exc)})"
+    for f in case.fields:
+        v = rec.get(f) if isinstance(rec, Mapping) else None
+        if v is None or np.shape(v) != probe.shape or not np.all(np.isfinite(v)):
+            return f"its reconstruction does not give {probe.size} finite values of {f} at {probe.size} points"
+    return None
+
+
 def check_result(case, res: Any, solver_name: str) -> Result:
     """The result as the harness accepts it, or a failed result saying what is wrong."""
     if not isinstance(res, Result):
@@ -62,12 +121,17 @@ def check_result(case, res: Any, solver_name: str) -> Result:
     t = res.t if isinstance(res.t, (int, float)) and not isinstance(res.t, bool) else float("nan")
     if not isinstance(res.reason, str):
         res.reason = f"(a non-text reason from {solver_name}) {_one_line(res.reason)}"
+    problem = _records_problem(res)
+    if res.status != "ok":
+        _drop_bad_records(res)
     if res.status not in ("ok", "failed"):
         return failed(f"{solver_name} returned the status {_one_line(res.status)!r} (expected 'ok' or 'failed')",
                       t=t, steps=res.steps)
     if res.status == "failed":
         res.reason = _one_line(res.reason) or f"{solver_name} failed (no reason given)"
         return res
+    if problem is not None:
+        return failed(f"{solver_name}'s result has malformed {problem[0]} (expected {problem[1]})", t=t)
     try:
         x = np.asarray(res.x, dtype=float)
         fields = {f: np.asarray(res.fields[f], dtype=float) for f in case.fields if f in res.fields}
@@ -93,6 +157,18 @@ def check_result(case, res: Any, solver_name: str) -> Result:
     if abs(t - case.run.t_end) > 1e-9 * max(1.0, abs(case.run.t_end)):
         return failed(f"the result stopped at t = {t:.6g} before t_end = {case.run.t_end:g} without a reason",
                       t=t, steps=res.steps)
+    extra = [f for f in res.fields if f not in fields]
+    for f in extra:
+        try:
+            v = np.asarray(res.fields[f], dtype=float)
+        except (TypeError, ValueError):
+            v = None
+        if v is None or v.shape != x.shape:
+            return failed(f"{solver_name}'s extra field {str(f)[:40]!r} is not {x.size} numbers, one per position",
+                          t=t, steps=res.steps)
+    problem = _arrays_problem(case, res, x)
+    if problem:
+        return failed(f"{solver_name}'s result is malformed: {problem}", t=t, steps=res.steps)
     return res
 
 
