@@ -60,17 +60,23 @@ def _one_line(value: Any) -> str:
     return lines[0][:500] if lines else ""
 
 
-_NUMBER = (int, float, np.integer, np.floating)
+def _real(v, finite: bool) -> bool:
+    """A number a float holds (an int of 400 digits does not), finite if asked."""
+    if not isinstance(v, (int, float, np.integer, np.floating)):
+        return False
+    try:
+        return math.isfinite(float(v)) or not finite
+    except OverflowError:
+        return False
 
 
 def _records_problem(res: Result) -> tuple[str, str] | None:
     """(attribute, what it must be) for the first malformed record of a Result, or None."""
-    if isinstance(res.steps, bool) or not isinstance(res.steps, (int, np.integer)) or res.steps < 0:
+    if isinstance(res.steps, bool) or not isinstance(res.steps, (int, np.integer)) or not 0 <= res.steps < 2**63:
         return "steps", "a whole number >= 0"
-    if not isinstance(res.events, Mapping):
-        return "events", "a table of counts"
-    if not isinstance(res.diagnostics, Mapping) or not all(
-            isinstance(v, _NUMBER) and not isinstance(v, bool) for v in res.diagnostics.values()):
+    if not isinstance(res.events, Mapping) or not all(_real(v, True) for v in res.events.values()):
+        return "events", "a table of finite counts"
+    if not isinstance(res.diagnostics, Mapping) or not all(_real(v, False) for v in res.diagnostics.values()):
         return "diagnostics", "a table of numbers"
     if res.history is not None and not (isinstance(res.history, pd.DataFrame) and "t" in res.history.columns):
         return "history", "a DataFrame with a column t"
