@@ -3,7 +3,9 @@ whatever happens to a worker is charged to its own task only.
 
 * A worker that dies (``os._exit``, a signal, a segfault) costs only the task
   it was running: that task becomes a failed row naming the exit code or
-  signal; the slot gets a fresh process and the queue goes on.
+  signal; the slot gets a fresh process and the queue goes on. An exception
+  in pmbench's own code on a task's result is that task's failed row too
+  (the worker goes on, nothing is printed).
 * A task still running :data:`GRACE` seconds after its time limit (a solver
   that never calls ``check_time``) is stopped by killing its worker.
 * A worker whose resident memory exceeds ``memory_mb`` is killed and its task
@@ -64,11 +66,17 @@ def _worker_main(conn, parent: int, plugin_paths) -> None:
             return
         if task is None:
             return
-        out = run_task(task, plugin_paths)
         try:
+            out = run_task(task, plugin_paths)
             conn.send(out)
         except (BrokenPipeError, OSError):
             return
+        except Exception as exc:  # pmbench's own failure on this task (or an unpicklable row): its row says so
+            reason = f"pmbench failed on this task's result ({type(exc).__name__}: {str(exc)[:200]})"
+            try:
+                conn.send({"row": failed_row(task, reason), "profile": None})
+            except (BrokenPipeError, OSError):
+                return
 
 
 def _context():
