@@ -109,9 +109,22 @@ def _read_log(path: Path) -> list[dict]:
     return rows
 
 
-def _clean(rec: dict) -> dict:
+def _clean(rec: dict) -> dict | None:
+    """A stored row as the runner uses it, or None when it names no case or
+    no whole n (a results file edited by hand or written by something else)."""
     rec = {k: (float("nan") if v is None else v) for k, v in rec.items()}
     rec["variant"] = rec.get("variant") or ""
+    n = rec.get("n")
+    if not isinstance(n, (int, np.integer)) or isinstance(n, bool):
+        try:
+            n = float(n)
+        except (TypeError, ValueError, OverflowError):
+            return None
+        if not n.is_integer():  # also nan and inf
+            return None
+    if not (isinstance(rec.get("case"), str) and rec["case"]):
+        return None
+    rec["n"] = int(n)
     return rec
 
 
@@ -125,12 +138,12 @@ def read_rows(path: Path) -> list[dict]:
         except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, ValueError):
             frame = pd.DataFrame()
         for rec in frame.to_dict("records"):
-            if "case" in rec and "n" in rec:
-                rec = _clean(rec)
+            rec = _clean(rec)
+            if rec is not None:
                 rows[row_key(rec)] = rec
     for rec in _read_log(path.with_name(path.name + ".log")):
-        if "case" in rec and "n" in rec:
-            rec = _clean(rec)
+        rec = _clean(rec)
+        if rec is not None:
             rows[row_key(rec)] = rec
     return list(rows.values())
 
