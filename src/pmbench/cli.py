@@ -236,6 +236,7 @@ def main(argv=None) -> int:
     from .case import CaseError
     from .params import ParameterError
     from .registry import UnknownName
+    from .store import OutputError
 
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
@@ -244,7 +245,7 @@ def main(argv=None) -> int:
     previous = signal.signal(signal.SIGTERM, _terminate) if _main_thread() else None
     try:
         return int(args.func(args) or 0)
-    except (CaseError, ParameterError, UnknownName, commands.UsageError) as exc:
+    except (CaseError, ParameterError, UnknownName, OutputError, commands.UsageError) as exc:
         msg = exc.args[0] if exc.args else str(exc)
         print(f"pmbench: {msg}", file=sys.stderr)
         return 2

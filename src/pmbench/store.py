@@ -256,12 +256,24 @@ def load_profile(out_dir, row) -> dict | None:
         return out
 
 
+class OutputError(Exception):
+    """An output directory that cannot be used (a file, no permission); one sentence."""
+
+
 def open_output(out_dir, command: str, cases, fresh: bool = False) -> tuple[bool, str]:
     """Prepare an output directory for a run: when its rows came from another
     build (or ``fresh``), its results start afresh; ``meta.json`` records this
     run's build, command and cases. Returns (fresh, note) with note the one
-    line to tell the user ('' when nothing needs saying)."""
+    line to tell the user ('' when nothing needs saying). A directory that
+    cannot be made, locked or written raises :class:`OutputError`."""
     out = Path(out_dir)
+    try:
+        return _open_output(out, command, cases, fresh)
+    except OSError as exc:
+        raise OutputError(f"{out}: cannot be used as the output folder ({exc.strerror or exc})") from None
+
+
+def _open_output(out: Path, command: str, cases, fresh: bool) -> tuple[bool, str]:
     out.mkdir(parents=True, exist_ok=True)
     note = ""
     with locked(out):
