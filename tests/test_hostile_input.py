@@ -284,3 +284,38 @@ def test_retry_timeouts_reruns_the_rows_that_ran_out_of_time(test_solvers_path, 
     assert retried.returncode == 0, retried.stderr
     frame = read_csv(tmp_path / "results.csv")
     assert len(frame) == 1 and frame.iloc[0]["status"] == "ok"
+
+
+# --- the output folder ----------------------------------------------------------------
+
+def test_an_unusable_or_damaged_output_folder(test_solvers_path, tmp_path):
+    """--out naming a file is one sentence and exit 2; a folder whose results
+    file is binary garbage, whose row log has a cut and a non-JSON line, and
+    whose meta.json is garbage, is run into all the same (exit 0, the new
+    row kept); rows without a case or a whole n are dropped, not a traceback."""
+    args = ["run", "burgers-shock", "--solver", "sleeper", "--plugins", test_solvers_path, "--n", "40",
+            "--param", "seconds=0.01", "--no-report", "--quiet", "--jobs", "1"]
+    afile = tmp_path / "a-file"
+    afile.write_text("not a folder\n")
+    proc = run_cli(*args, "--out", afile, timeout=120)
+    assert proc.returncode == 2
+    assert _sentence(proc.stderr, "a-file").endswith("a-file: cannot be used as the output folder (File exists)")
+
+    damaged = tmp_path / "damaged"
+    damaged.mkdir()
+    (damaged / "results.csv").write_bytes(bytes(range(256)) * 20)
+    (damaged / "results.csv.log").write_bytes(b'{"case": "sod", "n": "abc"}\nnot json\n{"case": ')
+    (damaged / "meta.json").write_bytes(b"\xff\xfe{{{")
+    proc = run_cli(*args, "--out", damaged, timeout=120)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
+    frame = read_csv(damaged / "results.csv")
+    assert list(zip(frame["case"], frame["n"], frame["status"])) == [("burgers-shock", 40, "ok")]
+
+    hand = tmp_path / "hand-edited"
+    hand.mkdir()
+    (hand / "results.csv").write_text("case,solver,n,status\nsod,sph,abc,ok\n,sph,5,ok\nsod,sph,1.5,ok\n"
+                                      "sod,sph,inf,ok\nlax,sph,100,ok\n")
+    proc = run_cli(*args, "--out", hand, timeout=120)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
+    frame = read_csv(hand / "results.csv")
+    assert sorted(zip(frame["case"], frame["n"])) == [("burgers-shock", 40), ("lax", 100)]
