@@ -23,6 +23,9 @@ sample of the accepted ones and the reproducers that validate also go through
 the CLI. No payload ever runs: the canary file they would create never
 appears.
 
+The output folder is input too: a file given as ``--out`` is one sentence,
+a folder of damaged results is run into all the same.
+
 The CLI's time bound is generous on purpose (start-up on a loaded machine
 takes seconds): it catches a hang, not a slow run.
 """
@@ -49,7 +52,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from conftest import ROOT
+from conftest import ROOT, run_cli
 from pmbench.case import CaseError, case_from_dict, load_case_file
 from pmbench.case.read import display_path
 from pmbench.params import ParameterError
@@ -58,6 +61,7 @@ from pmbench.result import Result
 from pmbench.runner import plan
 from pmbench.runner.pool import GRACE
 from pmbench.runner.rows import result_row
+from pmbench.store import read_csv
 
 CASE_FILES = sorted((ROOT / "cases").glob("*.toml"))
 BASES = {p.stem: tomllib.loads(p.read_text(encoding="utf-8")) for p in CASE_FILES}
@@ -594,3 +598,39 @@ def test_a_periodic_exact_solution_stays_bounded_at_the_largest_accepted_t_end(t
     finally:
         tracemalloc.stop()
     assert peak < 50 * 2**20, f"{peak / 2**20:.0f} MB"
+
+
+# --- the output folder is input too ----------------------------------------------------------------
+
+def test_an_unusable_or_damaged_output_folder(test_solvers_path, tmp_path):
+    """--out naming a file is one sentence and exit 2; a folder whose results
+    file is binary garbage, whose row log has a cut and a non-JSON line, and
+    whose meta.json is garbage, is run into all the same (exit 0, the new
+    row kept); rows without a case or a whole n are dropped, not a traceback."""
+    args = ["run", "burgers-shock", "--solver", "sleeper", "--plugins", test_solvers_path, "--n", "40",
+            "--param", "seconds=0.01", "--no-report", "--quiet", "--jobs", "1"]
+    afile = tmp_path / "a-file"
+    afile.write_text("not a folder\n")
+    proc = run_cli(*args, "--out", afile, timeout=120)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].endswith("a-file: cannot be used as the output folder (File exists)"), lines
+
+    damaged = tmp_path / "damaged"
+    damaged.mkdir()
+    (damaged / "results.csv").write_bytes(bytes(range(256)) * 20)
+    (damaged / "results.csv.log").write_bytes(b'{"case": "sod", "n": "abc"}\nnot json\n{"case": ')
+    (damaged / "meta.json").write_bytes(b"\xff\xfe{{{")
+    proc = run_cli(*args, "--out", damaged, timeout=120)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
+    frame = read_csv(damaged / "results.csv")
+    assert list(zip(frame["case"], frame["n"], frame["status"])) == [("burgers-shock", 40, "ok")]
+
+    hand = tmp_path / "hand-edited"
+    hand.mkdir()
+    (hand / "results.csv").write_text("case,solver,n,status\nsod,sph,abc,ok\n,sph,5,ok\nsod,sph,1.5,ok\n"
+                                      "sod,sph,inf,ok\nlax,sph,100,ok\n")
+    proc = run_cli(*args, "--out", hand, timeout=120)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
+    frame = read_csv(hand / "results.csv")
+    assert sorted(zip(frame["case"], frame["n"])) == [("burgers-shock", 40), ("lax", 100)]

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, run_cli
+from conftest import ROOT, TEST_SOLVERS, run_cli
 from pmbench.runner.pool import GRACE
 from pmbench.store import read_csv, read_results
 
@@ -42,6 +42,43 @@ STARTUP_S = 30.0  # interpreter, registry and numba cache loading, verdicts: gen
 
 def _cli(*args) -> list[str]:
     return [sys.executable, "-m", "pmbench.cli", *map(str, args)]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def slow_runs(tmp_path_factory):
+    """Commands that end only by a limit, started with this module so that
+    they run beside its other tests: slow-warmup (30 s in its warm-up run)
+    under --timeout 1, calling check_time ("true") or not ("false"), and hog
+    under --memory 500 --timeout 60. ``{label: (process, out folder)}``."""
+    base = tmp_path_factory.mktemp("slow")
+    plugins = str(TEST_SOLVERS)
+    commands = {
+        cooperative: ("run", "burgers-shock", "--solver", "slow-warmup", "--plugins", plugins, "--n", "40",
+                      "--param", "seconds=30", "--param", f"cooperative={cooperative}", "--timeout", "1")
+        for cooperative in ("true", "false")
+    }
+    commands["hog"] = ("run", "burgers-shock", "--solver", "hog", "--plugins", plugins, "--n", "40",
+                       "--memory", "500", "--timeout", "60")
+    runs = {label: (subprocess.Popen(_cli(*args, "--out", base / label, "--no-report", "--no-gate", "--quiet",
+                                          "--jobs", "1"),
+                                     cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True),
+                    base / label)
+            for label, args in commands.items()}
+    yield runs
+    for proc, _ in runs.values():
+        if proc.poll() is None:
+            proc.kill()
+        proc.communicate(timeout=30)
+
+
+def _finished_row(run, timeout: float):
+    """The one row of a background run, after checking it ended cleanly."""
+    proc, out = run
+    _, err = proc.communicate(timeout=timeout)
+    assert proc.returncode == 0 and "Traceback" not in err, err
+    frame = read_csv(out / "results.csv")
+    assert len(frame) == 1
+    return frame.iloc[0]
 
 
 def _sentence(stderr: str, *words) -> str:
@@ -228,44 +265,30 @@ def test_fv_reference_refuses_a_bad_time_step_before_running(tmp_path):
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
 
 
-def test_a_solver_without_memory_bound_becomes_a_failed_row(test_solvers_path, tmp_path):
+def test_a_solver_without_memory_bound_becomes_a_failed_row(slow_runs):
     """hog appends 100 MB arrays; with --memory 500 the pool stops its worker
-    and records "ran out of memory" long before its 60 s time limit."""
-    t0 = time.monotonic()
-    proc = run_cli("run", "burgers-shock", "--solver", "hog", "--plugins", test_solvers_path, "--n", "40",
-                   "--memory", "500", "--timeout", "60", "--out", tmp_path, "--no-report", "--no-gate", "--quiet",
-                   "--jobs", "1", timeout=60 + GRACE + STARTUP_S)
-    elapsed = time.monotonic() - t0
-    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
-    row = read_csv(tmp_path / "results.csv").iloc[0]
+    and records "ran out of memory" (its RSS limit, not the kernel's OOM
+    killer, which would show as SIGKILL, and not its 60 s time limit)."""
+    row = _finished_row(slow_runs["hog"], 60 + GRACE + STARTUP_S)
     assert row["status"] == "failed"
     assert row["reason"].startswith("ran out of memory (the worker exceeded the limit of 500 MB"), row["reason"]
-    assert elapsed < 60, elapsed  # the memory limit acted, not the time limit
 
 
-def test_the_warm_up_run_is_under_the_time_limit(test_solvers_path, tmp_path):
+def test_the_warm_up_run_is_under_the_time_limit(slow_runs):
     """slow-warmup sleeps 30 s in its warm-up run (n <= 32) under --timeout 1:
     when it calls check_time it fails at the limit "during the warm-up run";
-    when it does not, its worker is killed at timeout + GRACE."""
-    procs = {}
-    t0 = time.monotonic()
-    for cooperative in ("true", "false"):
-        procs[cooperative] = subprocess.Popen(
-            _cli("run", "burgers-shock", "--solver", "slow-warmup", "--plugins", test_solvers_path, "--n", "40",
-                 "--param", "seconds=30", "--param", f"cooperative={cooperative}", "--timeout", "1",
-                 "--out", tmp_path / cooperative, "--no-report", "--no-gate", "--quiet", "--jobs", "1"),
-            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    for cooperative, proc in procs.items():
-        _, err = proc.communicate(timeout=1 + GRACE + STARTUP_S)
-        assert proc.returncode == 0 and "Traceback" not in err, err
-    assert time.monotonic() - t0 < 30  # neither waited for the 30 s sleep
-    coop = read_csv(tmp_path / "true" / "results.csv").iloc[0]
+    when it does not, the pool kills its worker at timeout + GRACE (the
+    reason says after how long)."""
+    coop = _finished_row(slow_runs["true"], 1 + GRACE + STARTUP_S)
     assert coop["status"] == "failed" and coop["reason"].startswith("time limit of 1 s exceeded")
     assert "during the warm-up run at n = 32" in coop["reason"]
-    stuck = read_csv(tmp_path / "false" / "results.csv").iloc[0]
+    assert coop["wall_s"] < 1 + GRACE
+    stuck = _finished_row(slow_runs["false"], 1 + GRACE + STARTUP_S)
     assert stuck["status"] == "failed"
-    assert stuck["reason"].startswith("time limit of 1 s exceeded (the run did not stop by itself and its worker "
-                                      "was killed"), stuck["reason"]
+    prefix = "time limit of 1 s exceeded (the run did not stop by itself and its worker was killed after "
+    assert stuck["reason"].startswith(prefix), stuck["reason"]
+    killed_after = float(stuck["reason"][len(prefix):].split()[0])
+    assert 1 + GRACE <= killed_after + 0.5 < 1 + GRACE + 5  # at the limit plus the grace, not the 30 s sleep
 
 
 def test_retry_timeouts_reruns_the_rows_that_ran_out_of_time(test_solvers_path, tmp_path):
@@ -284,38 +307,3 @@ def test_retry_timeouts_reruns_the_rows_that_ran_out_of_time(test_solvers_path, 
     assert retried.returncode == 0, retried.stderr
     frame = read_csv(tmp_path / "results.csv")
     assert len(frame) == 1 and frame.iloc[0]["status"] == "ok"
-
-
-# --- the output folder ----------------------------------------------------------------
-
-def test_an_unusable_or_damaged_output_folder(test_solvers_path, tmp_path):
-    """--out naming a file is one sentence and exit 2; a folder whose results
-    file is binary garbage, whose row log has a cut and a non-JSON line, and
-    whose meta.json is garbage, is run into all the same (exit 0, the new
-    row kept); rows without a case or a whole n are dropped, not a traceback."""
-    args = ["run", "burgers-shock", "--solver", "sleeper", "--plugins", test_solvers_path, "--n", "40",
-            "--param", "seconds=0.01", "--no-report", "--quiet", "--jobs", "1"]
-    afile = tmp_path / "a-file"
-    afile.write_text("not a folder\n")
-    proc = run_cli(*args, "--out", afile, timeout=120)
-    assert proc.returncode == 2
-    assert _sentence(proc.stderr, "a-file").endswith("a-file: cannot be used as the output folder (File exists)")
-
-    damaged = tmp_path / "damaged"
-    damaged.mkdir()
-    (damaged / "results.csv").write_bytes(bytes(range(256)) * 20)
-    (damaged / "results.csv.log").write_bytes(b'{"case": "sod", "n": "abc"}\nnot json\n{"case": ')
-    (damaged / "meta.json").write_bytes(b"\xff\xfe{{{")
-    proc = run_cli(*args, "--out", damaged, timeout=120)
-    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
-    frame = read_csv(damaged / "results.csv")
-    assert list(zip(frame["case"], frame["n"], frame["status"])) == [("burgers-shock", 40, "ok")]
-
-    hand = tmp_path / "hand-edited"
-    hand.mkdir()
-    (hand / "results.csv").write_text("case,solver,n,status\nsod,sph,abc,ok\n,sph,5,ok\nsod,sph,1.5,ok\n"
-                                      "sod,sph,inf,ok\nlax,sph,100,ok\n")
-    proc = run_cli(*args, "--out", hand, timeout=120)
-    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
-    frame = read_csv(hand / "results.csv")
-    assert sorted(zip(frame["case"], frame["n"])) == [("burgers-shock", 40), ("lax", 100)]
