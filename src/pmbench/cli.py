@@ -52,6 +52,17 @@ def _megabytes(text: str) -> float:
     return value
 
 
+def _resolution(text: str) -> int:
+    """--n: a particle or cell count a run can hold."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number of particles or cells, got {text!r}") from None
+    if not 2 <= value <= 10**8:
+        raise argparse.ArgumentTypeError(f"must be from 2 to 1e8, got {text!r}")
+    return value
+
+
 def _jobs(text: str) -> int:
     try:
         value = int(text)
@@ -65,8 +76,9 @@ def _jobs(text: str) -> int:
 class Progress:
     """A one-line progress bar on a terminal, a line per run otherwise."""
 
-    def __init__(self, quiet=False, stream=sys.stderr):
+    def __init__(self, quiet=False, stream=None):
         self.quiet = quiet
+        stream = stream if stream is not None else sys.stderr  # bound at call time (a caller may swap stderr)
         self.stream = stream
         self.tty = stream.isatty()
         self.start = time.monotonic()
@@ -174,7 +186,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--all", action="store_true", help="every case with every solver that supports it")
     sp.add_argument("--full", action="store_true", help="the cases' [run.full] resolutions")
     sp.add_argument("--solver", action="append", metavar="S", help="only this solver (repeatable)")
-    sp.add_argument("--n", type=int, nargs="+", metavar="N", help="resolutions instead of the cases' own")
+    sp.add_argument("--n", type=_resolution, nargs="+", metavar="N", help="resolutions instead of the cases' own")
     sp.add_argument("--param", action="append", metavar="KEY=VALUE", help="a solver parameter (repeatable)")
     sp.add_argument("--fresh", action="store_true", help="do not reuse finished rows")
     sp.add_argument("--retry-timeouts", action="store_true", help="run again the rows that failed on their time limit")
@@ -210,14 +222,14 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--dt", type=float, nargs="+", help="fixed time steps (the solver's dt parameter)")
     sp.add_argument("--param-name", default=None, help="another parameter to sweep instead of cfl/dt")
     sp.add_argument("--values", type=float, nargs="+", help="the values of --param-name")
-    sp.add_argument("--n", type=int, nargs="+", required=True)
+    sp.add_argument("--n", type=_resolution, nargs="+", required=True)
     common(sp)
     sp.set_defaults(func=cmd_stability)
 
     sp = sub.add_parser("scaling", help="wall time against n with the fitted exponent")
     sp.add_argument("case")
     sp.add_argument("--solver", required=True)
-    sp.add_argument("--n", type=int, nargs="+", required=True)
+    sp.add_argument("--n", type=_resolution, nargs="+", required=True)
     sp.add_argument("--repeat", type=int, default=1, help="runs per n (the fastest counts)")
     common(sp, pool=False)
     sp.set_defaults(func=cmd_scaling)
@@ -236,6 +248,7 @@ def main(argv=None) -> int:
     from .case import CaseError
     from .params import ParameterError
     from .registry import UnknownName
+    from .store import OutputError
 
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
@@ -244,7 +257,7 @@ def main(argv=None) -> int:
     previous = signal.signal(signal.SIGTERM, _terminate) if _main_thread() else None
     try:
         return int(args.func(args) or 0)
-    except (CaseError, ParameterError, UnknownName, commands.UsageError) as exc:
+    except (CaseError, ParameterError, UnknownName, OutputError, commands.UsageError) as exc:
         msg = exc.args[0] if exc.args else str(exc)
         print(f"pmbench: {msg}", file=sys.stderr)
         return 2

@@ -108,9 +108,22 @@ def _read_log(path: Path) -> list[dict]:
     return rows
 
 
-def _clean(rec: dict) -> dict:
+def _clean(rec: dict) -> dict | None:
+    """A stored row as the runner uses it, or None when it names no case or
+    no whole n (a results file edited by hand or written by something else)."""
     rec = {k: (float("nan") if v is None else v) for k, v in rec.items()}
     rec["variant"] = rec.get("variant") or ""
+    n = rec.get("n")
+    if not isinstance(n, (int, np.integer)) or isinstance(n, bool):
+        try:
+            n = float(n)
+        except (TypeError, ValueError, OverflowError):
+            return None
+        if not n.is_integer():  # also nan and inf
+            return None
+    if not (isinstance(rec.get("case"), str) and rec["case"]):
+        return None
+    rec["n"] = int(n)
     return rec
 
 
@@ -124,12 +137,12 @@ def read_rows(path: Path) -> list[dict]:
         except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, ValueError):
             frame = pd.DataFrame()
         for rec in frame.to_dict("records"):
-            if "case" in rec and "n" in rec:
-                rec = _clean(rec)
+            rec = _clean(rec)
+            if rec is not None:
                 rows[row_key(rec)] = rec
     for rec in _read_log(path.with_name(path.name + ".log")):
-        if "case" in rec and "n" in rec:
-            rec = _clean(rec)
+        rec = _clean(rec)
+        if rec is not None:
             rows[row_key(rec)] = rec
     return list(rows.values())
 
@@ -242,12 +255,24 @@ def load_profile(out_dir, row) -> dict | None:
         return out
 
 
+class OutputError(Exception):
+    """An output directory that cannot be used (a file, no permission); one sentence."""
+
+
 def open_output(out_dir, command: str, cases, fresh: bool = False) -> tuple[bool, str]:
     """Prepare an output directory for a run: when its rows came from another
     build (or ``fresh``), its results start afresh; ``meta.json`` records this
     run's build, command and cases. Returns (fresh, note) with note the one
-    line to tell the user ('' when nothing needs saying)."""
+    line to tell the user ('' when nothing needs saying). A directory that
+    cannot be made, locked or written raises :class:`OutputError`."""
     out = Path(out_dir)
+    try:
+        return _open_output(out, command, cases, fresh)
+    except OSError as exc:
+        raise OutputError(f"{out}: cannot be used as the output folder ({exc.strerror or exc})") from None
+
+
+def _open_output(out: Path, command: str, cases, fresh: bool) -> tuple[bool, str]:
     out.mkdir(parents=True, exist_ok=True)
     note = ""
     with locked(out):
