@@ -6,7 +6,9 @@ column ``j + 2`` of every state array ``U[m, n + 4]``. The initial averages
 ``U_j = (1/dx) int_cell U(q0(x)) dx`` are integrated with a 10-point Gauss rule
 on each piece between the data's breakpoints (jumps and kinks), which is exact
 for piecewise-polynomial data of degree <= 19 and accurate to round-off for
-smooth expressions at these cell sizes.
+smooth expressions at these cell sizes. :func:`subcell_nodes` gives the nodes
+and weights of that same rule, so that a bottom sampled there (see
+:mod:`.bathymetry`) is averaged exactly as the initial data were.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import numpy as np
 from pmbench.quadrature import cell_integrals
 
 GHOSTS = 2
+QUADRATURE_ORDER = 10  # the default of cell_integrals, which initial_state uses
 
 
 def cell_edges(domain, n: int) -> np.ndarray:
@@ -31,7 +34,7 @@ def initial_state(case, edges: np.ndarray) -> np.ndarray:
     def densities(x):
         return system.conserved_densities(init.evaluate(x, domain), params, x)
 
-    sums = cell_integrals(densities, edges, init.breakpoints(domain))
+    sums = cell_integrals(densities, edges, init.breakpoints(domain), order=QUADRATURE_ORDER)
     dx = np.diff(edges)
     n = len(edges) - 1
     U = np.zeros((len(system.conserved), n + 2 * GHOSTS))
@@ -50,3 +53,25 @@ def face_positions(domain, n: int) -> np.ndarray:
     if domain.periodic:
         k = np.mod(k, n)
     return a + dx * k
+
+
+def subcell_nodes(edges: np.ndarray, breakpoints=(), order: int = QUADRATURE_ORDER):
+    """The nodes ``x``, the weights ``w`` (fractions of their cell's width, summing
+    to 1 in each cell) and the interior cell index ``cell`` of the quadrature
+    rule of :func:`initial_state`: each cell split at the breakpoints inside it,
+    an ``order``-point Gauss rule on each piece (the node positions computed as
+    :func:`pmbench.quadrature.cell_integrals` computes them, so a function
+    sampled here takes the same values as in the initial averages)."""
+    edges = np.asarray(edges, dtype=float)
+    bps = np.asarray(breakpoints, dtype=float).reshape(-1)
+    bps = np.unique(bps[(bps > edges[0]) & (bps < edges[-1])])
+    allpts = np.unique(np.concatenate([edges, bps]))
+    lo, hi = allpts[:-1], allpts[1:]
+    nodes, weights = np.polynomial.legendre.leggauss(order)
+    mid = 0.5 * (lo + hi)
+    half = 0.5 * (hi - lo)
+    x = (mid[:, None] + half[:, None] * nodes[None, :]).ravel()
+    cell = np.searchsorted(edges, mid, side="right") - 1
+    width = np.diff(edges)
+    w = (half[:, None] * weights[None, :] / width[cell][:, None]).ravel()
+    return x, w, np.repeat(cell, order)

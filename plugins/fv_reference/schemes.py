@@ -3,7 +3,8 @@ system's physics (see :mod:`.stepper`), calls the step kernel once per time
 step, and turns conserved averages into the primitive fields of a Result.
 
 Every scheme has ``rows`` (the conserved totals, in row order),
-``max_speed(U)``, ``march(U, inflow, out, clock, rows, max_steps,
+``sources`` (the totals a source term changes, whose integrated source the
+step reports after the totals; none but over a sloping bottom), ``max_speed(U)``, ``march(U, inflow, out, clock, rows, max_steps,
 dt_collapse) -> status`` (many steps), ``step(U, Unew, dt, inflow, out) ->
 status`` (one) and ``fields(U) -> {field: interior values}``.
 """
@@ -12,9 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import kernels_continuity, kernels_euler, kernels_scalar, kernels_shallow_water, stepper
+from . import kernels_bathymetry, kernels_continuity, kernels_euler, kernels_scalar, kernels_shallow_water, stepper
+from .bathymetry import build_bed
 from .boundaries import BOUNDARIES
-from .grid import GHOSTS, face_positions
+from .grid import GHOSTS, cell_edges, face_positions
 from .limiters import LIMITERS
 from .scalar_points import critical_points, speed_extremum_points
 
@@ -22,6 +24,7 @@ from .scalar_points import critical_points, speed_extremum_points
 class _Scheme:
     def __init__(self, case, n, params, U):
         self.rows = tuple(case.system.conserved)
+        self.sources = ()
         m, N = U.shape
         self.n = n
         self.dx = (case.domain.x[1] - case.domain.x[0]) / n
@@ -73,15 +76,23 @@ class EulerScheme(_Scheme):
 
 class ShallowWaterScheme(_Scheme):
     """MUSCL-Hancock in (h, u) with the exact or HLL flux and dry-bed handling: a
-    depth at or below ``dry_tol * max h0`` counts as dry (velocity 0 there)."""
+    depth at or below ``dry_tol * max h0`` counts as dry (velocity 0 there).
+    Over a flat bottom :mod:`.kernels_shallow_water`; over any other the
+    well-balanced hydrostatic reconstruction of :mod:`.kernels_bathymetry` on
+    the bed of :mod:`.bathymetry`, which reports the bottom force it applied."""
 
 
     def __init__(self, case, n, params, U):
         super().__init__(case, n, params, U)
         hmax = float(np.max(self.interior(U)[0]))
         self.dry = float(params["dry_tol"]) * (hmax if hmax > 0 else 1.0)
-        self.physics = kernels_shallow_water.ShallowWaterPhysics(
-            float(case.parameters["g"]), self.dry, kernels_shallow_water.FLUXES[params["flux"]])
+        g, flux = float(case.parameters["g"]), kernels_shallow_water.FLUXES[params["flux"]]
+        if case.system.flat(case.parameters):
+            self.physics = kernels_shallow_water.ShallowWaterPhysics(g, self.dry, flux)
+        else:
+            self.bed = build_bed(case, cell_edges(case.domain, n), self.left, self.right)
+            self.physics = kernels_bathymetry.make_physics(g, self.dry, flux, self.bed)
+            self.sources = ("momentum",)
         self.sign = np.array([1.0, -1.0])
 
     def fields(self, U):

@@ -12,7 +12,10 @@ History (:mod:`.history`, bounded memory): at t = 0 and after every step (every
 2^k-th step on very long runs, and always the last), the totals
 ``sum_i U_i dx`` and the cumulative boundary inflow
 ``inflow = sum_steps dt (F_left face - F_right face)``, so that
-``total(t) - total(0) - inflow(t)`` is round-off on any domain.
+``total(t) - total(0) - inflow(t)`` is round-off on any domain; over a
+sloping bottom also ``source_momentum = sum_steps dt sum_k s_k``, the bottom
+force the scheme applied (:mod:`.kernels_bathymetry`), so that
+``momentum(t) - momentum(0) - inflow(t) - source(t)`` is round-off.
 Events: ``first_order_cells``, the sum over steps of the cells the positivity
 fallback reconstructed piecewise constant. Diagnostics: ``cfl_max`` (the
 largest ``dt s_max / dx`` taken) and ``ns_per_cell_step`` (wall time of the
@@ -64,9 +67,7 @@ class FVReference(pmbench.Solver):
     }
 
     def supports(self, case) -> bool:
-        """Every system, shallow water only over a flat bottom (no bottom source term yet)."""
-        if case.equations == "shallow_water":
-            return case.system.flat(case.parameters)
+        """Every system, shallow water over any bottom (well balanced, :mod:`.kernels_bathymetry`)."""
         return case.equations in self.equations
 
     def solve(self, case, n, **params):
@@ -81,9 +82,10 @@ class FVReference(pmbench.Solver):
         U = initial_state(case, edges)
         scheme = SCHEMES[case.equations](case, n, params, U)
         m = len(scheme.rows)
-        out = np.zeros(st.OUT_TOTALS + m)  # the step kernel's output (see status)
-        inflow = np.zeros(m)                # the cumulative boundary inflow, which the kernel adds to
-        history = History(2 * m)
+        e = len(scheme.sources)
+        out = np.zeros(st.OUT_TOTALS + m + e)  # the step kernel's output (see status)
+        inflow = np.zeros(m + e)  # the cumulative boundary inflows and sources, which the kernel adds to
+        history = History(2 * m + e)
         totals = U[:, GHOSTS:GHOSTS + n].sum(axis=1) * scheme.dx
         history.extend(np.concatenate(([0.0], totals, inflow))[None, :])
         clock = np.zeros(st.CLOCK_SIZE)
@@ -91,7 +93,7 @@ class FVReference(pmbench.Solver):
         clock[st.CLOCK_DT_FIXED] = fixed_dt
         clock[st.CLOCK_CFL] = float(params["cfl"])
         clock[st.CLOCK_SPEED] = scheme.max_speed(U)
-        block = np.empty((max(1, min(BLOCK_STEPS, BLOCK_CELL_STEPS // n)), 1 + 2 * m))
+        block = np.empty((max(1, min(BLOCK_STEPS, BLOCK_CELL_STEPS // n)), 1 + 2 * m + e))
 
         def result(status="ok", reason=""):
             steps = int(clock[st.CLOCK_STEPS])
@@ -132,11 +134,13 @@ class FVReference(pmbench.Solver):
 
     @staticmethod
     def _history(scheme, rows):
-        """``t``, the totals and the cumulative inflows (see :mod:`.history`)."""
+        """``t``, the totals, the cumulative inflows and sources (see :mod:`.history`)."""
         m = len(scheme.rows)
         frame = {"t": rows[:, 0].copy()}
         for i, r in enumerate(scheme.rows):
             frame[r] = rows[:, 1 + i].copy()
         for i, r in enumerate(scheme.rows):
             frame[f"inflow_{r}"] = rows[:, 1 + m + i].copy()
+        for i, r in enumerate(scheme.sources):
+            frame[f"source_{r}"] = rows[:, 1 + 2 * m + i].copy()
         return pd.DataFrame(frame)

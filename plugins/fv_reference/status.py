@@ -21,7 +21,8 @@ REASONS = {
 OUT_SPEED = 0      # largest wave speed of the new state (for the next dt)
 OUT_DEMOTED = 1    # cells reconstructed piecewise constant this step (positivity fallback)
 OUT_BAD_CELL = 2   # interior index of the first inadmissible cell, -1 if none
-OUT_TOTALS = 3     # sum_i U_i dx of each conserved row, m entries from here
+OUT_TOTALS = 3     # sum_i U_i dx of each conserved row, m entries from here, then the total
+                   # source sum_k s_k of each row a source term changes (over a sloping bottom)
 
 # layout of the time-loop state ``clock`` that :func:`.stepper.march` reads and advances
 CLOCK_T = 0        # time reached

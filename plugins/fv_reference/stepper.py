@@ -15,17 +15,21 @@ state arrays ``[m, N]`` with two ghost columns at each end):
 * ``face_fluxes(p, WL, WR, F, left, right)``: F at the faces 2 .. N-2
   (face k lies between cells k-1 and k), walls included;
 * ``update(p, U, Unew, F, low, lam, dx, left, out) -> status``: the
-  conservative update ``Unew = U - lam (F_{k+1} - F_k)`` of the interior,
-  its totals ``sum Unew dx`` and its largest wave speed (for the next dt) in
-  ``out``; an inadmissible new cell flags itself and its neighbours in
-  ``low`` and the status of the first is returned;
+  conservative update ``Unew = U - lam (F_{k+1} - F_k)`` of the interior
+  (plus a source term, if the system has one), its totals ``sum Unew dx``,
+  its largest wave speed (for the next dt) and, after the totals, the total
+  source ``sum_k s_k`` of each row a source changes, in ``out``; an
+  inadmissible new cell flags itself and its neighbours in ``low`` and the
+  status of the first is returned;
 * ``max_speed(p, U, left) -> s``: the largest wave speed of U.
 
 :func:`advance` is the step: ghosts, primitives, then up to ``MAX_ATTEMPTS``
 rounds of reconstruction, fluxes and update, each round redoing the step with
 the cells flagged by the last one piecewise constant (the positivity
 fallback); then the boundary inflow ``dt (F_left - F_right)`` and the outputs
-(see :mod:`.status`). :func:`run_steps` repeats it: the time step (fixed,
+(see :mod:`.status`). ``inflow`` holds the m cumulative inflows and, after
+them, one cumulative source ``sum_steps dt sum_k s_k`` per sourced row (none
+for a system without a source: the flat systems pass m entries). :func:`run_steps` repeats it: the time step (fixed,
 or ``cfl dx / s_max`` of the current state, the last one shortened to land on
 ``t_end``), the step, the history row, until ``t_end``, a failure, or as many
 steps as the history block has rows. The solver calls it once per block
@@ -123,11 +127,12 @@ max_speed = _generic("max_speed")
 @njit(error_model="numpy")
 def advance(p, U, Unew, W, WL, WR, F, low, dt, dx, limiter, order, left, right, sign, inflow, out):
     """Advance U (m x N, two ghost cells each side) by dt into Unew; add
-    dt (F_left - F_right) to ``inflow``; fill ``out`` (see :mod:`.status`)."""
+    dt (F_left - F_right) to ``inflow[:m]`` and dt times the step's sources to
+    ``inflow[m:]``; fill ``out`` (see :mod:`.status`)."""
     m, N = U.shape
     if (N < 6 or Unew.shape != U.shape or W.shape != U.shape or WL.shape != U.shape
             or WR.shape != U.shape or F.shape[0] != m or F.shape[1] < N - 1 or low.shape[0] < N
-            or sign.shape[0] < m or inflow.shape[0] < m or out.shape[0] < st.OUT_TOTALS + m):
+            or sign.shape[0] < m or inflow.shape[0] < m or out.shape[0] < st.OUT_TOTALS + inflow.shape[0]):
         return st.BAD_SHAPE
     fill_ghosts(U, left, right, sign)
     primitives(p, U, W)
@@ -151,6 +156,8 @@ def advance(p, U, Unew, W, WL, WR, F, low, dt, dx, limiter, order, left, right, 
         return code
     for v in range(m):
         inflow[v] += dt * (F[v, 2] - F[v, N - 2])
+    for v in range(m, inflow.shape[0]):
+        inflow[v] += dt * out[st.OUT_TOTALS + v]
     out[st.OUT_DEMOTED] = count_flags(low) if order == 2 else 0
     return st.OK
 
@@ -160,12 +167,12 @@ def run_steps(p, U, Unew, W, WL, WR, F, low, dx, limiter, order, left, right, si
               max_steps, dt_collapse):
     """Up to ``rows.shape[0]`` steps from ``clock[CLOCK_T]`` towards ``clock[CLOCK_T_END]``
     (``clock``: see :mod:`.status`); after the i-th, ``rows[i] = (t, totals,
-    inflows)``. An adaptive dt below ``dt_collapse``, or one that would need
+    inflows, sources)`` (``inflow``: see :func:`advance`). An adaptive dt below ``dt_collapse``, or one that would need
     more than ``max_steps`` steps in all, stops it (DT_COLLAPSED,
     TOO_MANY_STEPS), as does a failed step (its status). U holds the last
     valid state on return, Unew is scratch."""
     m = U.shape[0]
-    if rows.shape[1] < 1 + 2 * m or clock.shape[0] < st.CLOCK_SIZE:
+    if rows.shape[1] < 1 + m + inflow.shape[0] or clock.shape[0] < st.CLOCK_SIZE:
         return st.BAD_SHAPE
     t = clock[st.CLOCK_T]
     t_end = clock[st.CLOCK_T_END]
@@ -203,6 +210,7 @@ def run_steps(p, U, Unew, W, WL, WR, F, low, dx, limiter, order, left, right, si
         rows[i, 0] = t
         for v in range(m):
             rows[i, 1 + v] = out[st.OUT_TOTALS + v]
+        for v in range(inflow.shape[0]):
             rows[i, 1 + m + v] = inflow[v]
     if taken % 2 == 1:
         U[:, :] = cur
