@@ -18,7 +18,8 @@ import pmbench
 from pmbench.models.fluxes import Flux
 from pmbench_plugins.fv_reference.grid import cell_edges, initial_state
 from pmbench.exact_solutions.shallow_water import ShallowWaterRiemann, WaterState, star_depth
-from pmbench_plugins.fv_reference import kernels_continuity, kernels_euler, kernels_scalar, kernels_shallow_water
+from pmbench_plugins.fv_reference import (kernels_bathymetry, kernels_continuity, kernels_euler, kernels_scalar,
+                                         kernels_shallow_water)
 from pmbench_plugins.fv_reference import solver as fv_solver
 from pmbench_plugins.fv_reference import stepper
 from pmbench_plugins.fv_reference.history import History
@@ -60,8 +61,10 @@ def test_registered_with_its_parameters():
 
 def test_one_step_driver_serves_the_four_systems():
     # Each system is a physics type registered with all five roles of the
-    # shared driver; a registration missing a role is refused.
+    # shared driver (shallow water twice: flat, and over a bottom); a
+    # registration missing a role is refused.
     physics = {kernels_euler.EulerPhysics, kernels_shallow_water.ShallowWaterPhysics,
+               kernels_bathymetry.ShallowWaterBottomPhysics,
                kernels_scalar.ScalarPhysics, kernels_continuity.ContinuityPhysics}
     assert physics <= set(stepper._SYSTEMS)
     for roles in stepper._SYSTEMS.values():
