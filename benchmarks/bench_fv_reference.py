@@ -10,6 +10,15 @@
   0.0151 s (L1 2.75e-4 / 3.00e-4; a Roe solver for u^4/4 compiled for the
   comparison, Clawpack has none), sod 800 / 3200 0.037 / 0.55 s (issue 8,
   quieter: 0.034 / 0.40 s), dam-break-wet 800 0.019 s (depth L1 4.06e-3).
+* The bottom path (hydrostatic reconstruction, :mod:`.kernels_bathymetry`):
+  Thacker's bowl over one period at 800 cells (half of them dry most of the
+  time) and the immersed lake at rest at 800 (every cell wet: the path's
+  full cost per cell-step). Issue 19, CPU time (``time.process_time``, less
+  sensitive to the shared machine's load than wall time) of whole solves,
+  best of 15 per process, median of 7 processes alternating with the tree
+  before the bottom path (7b27d28): burgers-shock 3200 7.0 -> 7.1, sod 800
+  43.3 -> 42.9, dam-break-wet 800 32.2 -> 32.8 ns per cell-step (pair ratios
+  0.96-1.05: unchanged); thacker-planar 800 30.0 ns.
 * One MUSCL-Hancock + HLLC step of the Euler kernel at 2^17 cells (the kernel
   alone) on a flow that varies in every cell (no constant states whose
   branches predict well, as most of Sod's cells are).
@@ -39,7 +48,7 @@ ACTIVE_FLOW = {
     "run": {"t_end": 1.0, "resolutions": [100]},
 }
 WHOLE_SOLVES = [("burgers-shock", 3200), ("quartic-bump", 1000), ("sod", 800), ("sod", 3200),
-                ("dam-break-wet", 800)]
+                ("dam-break-wet", 800), ("thacker-planar", 800), ("lake-at-rest-immersed", 800)]
 
 
 @pytest.mark.parametrize("case,n", WHOLE_SOLVES)
