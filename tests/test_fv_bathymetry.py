@@ -69,7 +69,7 @@ def test_every_wet_cell_of_still_water_starts_at_its_level():
     # cross included, has the level eta0. Rounding: the 10-term sums differ in
     # order by a few ulps of h, which the inversion divides by the wet weight
     # W_j <= 1 while h <= W_j (eta0 - min beta): |eta - eta0| <= 10 eps (eta0 -
-    # min beta) + eps eta0 <= 20 eps (both terms <= 0.1 here... bound 20 eps).
+    # min beta) + eps eta0, and eta0 - min beta <= 0.1 here: <= 2 eps; bound 20 eps.
     case = pmbench.load_case("lake-at-rest-emerged")
     n = 100
     edges = cell_edges(case.domain, n)
