@@ -14,7 +14,11 @@ import pmbench
 from pmbench.exact_solutions import ExactNotAvailable, exact_solution
 from pmbench.metrics import exact_inflow, initial_totals, total_scales
 
-CASES = sorted(pmbench.cases())
+# the cases whose exact solution follows from their own initial data: not those compared with a
+# stored reference run (tests/test_references.py), nor the point blast that their data only
+# approximate with an energy deposit (tests/test_exact_sedov.py)
+CASES = sorted(n for n, c in pmbench.cases().items()
+               if c.reference is None and (c.exact is None or c.exact["kind"] != "sedov-planar"))
 
 
 @pytest.mark.parametrize("name", CASES)

@@ -137,6 +137,16 @@ class Expression:
         d = _simplify(_diff(copy.deepcopy(self._tree)))
         return Expression(f"d/dx[{self.source}]", _tree=d)
 
+    def jumps(self, a: float, b: float, samples: int = 20001) -> list[float]:
+        """Where the expression itself jumps on [a, b] (a grid scan, then bisection)."""
+        return _steps(self, a, b, samples)
+
+    def kinks(self, a: float, b: float, samples: int = 20001) -> list[float]:
+        """Where its derivative jumps on [a, b] (the value is continuous there)."""
+        found = _steps(self.derivative(), a, b, samples)
+        jumps = self.jumps(a, b, samples)
+        return [x for x in found if not any(abs(x - j) <= 1e-9 * max(1.0, abs(j)) for j in jumps)]
+
     @property
     def is_constant(self) -> bool:
         return not any(isinstance(n, ast.Name) and n.id == "x" for n in ast.walk(self._tree))
@@ -154,6 +164,32 @@ class Expression:
         if self.source.startswith("d/dx["):  # a derivative has no source text to re-parse
             return (_rebuild_tree, (self.source, self._tree))
         return (Expression, (self.source,))
+
+
+def _steps(expr, a: float, b: float, samples: int) -> list[float]:
+    """Positions in (a, b) where ``expr`` is discontinuous: a sample step much larger
+    than the typical one that does not shrink when the interval is halved 60 times."""
+    x = np.linspace(a, b, samples)
+    v = expr(x)
+    if not np.all(np.isfinite(v)):
+        return []
+    d = np.abs(np.diff(v))
+    typical = float(np.median(d)) if d.size else 0.0
+    scale = max(float(np.max(np.abs(v))), 1e-300)
+    out = []
+    for i in np.nonzero(d > 50.0 * typical + 1e-12 * scale)[0]:
+        lo, hi = float(x[i]), float(x[i + 1])
+        vlo, vhi = float(v[i]), float(v[i + 1])
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            vm = float(expr(np.array([mid]))[0])
+            if abs(vm - vlo) > abs(vhi - vm):
+                hi, vhi = mid, vm
+            else:
+                lo, vlo = mid, vm
+        if abs(vhi - vlo) > 0.25 * d[i]:  # still a step at round-off width: a discontinuity
+            out.append(0.5 * (lo + hi))
+    return out
 
 
 def _rebuild_tree(source, tree):

@@ -86,6 +86,8 @@ class Initial:
     points: tuple[float, ...] | None = None
     values: Mapping[str, tuple[float, ...]] | None = None
     expressions: Mapping[str, Expression] | None = None
+    expression_breaks: tuple[float, ...] = ()  # expressions: where a field jumps or kinks
+    expression_jumps: tuple[float, ...] = ()   # expressions: where a field jumps
 
     def evaluate(self, x, domain: Domain | None = None) -> dict[str, np.ndarray]:
         """The primitive fields at points x (wrapped into a periodic domain)."""
@@ -106,14 +108,14 @@ class Initial:
         elif self.kind == "piecewise_linear":
             pts = np.unique(np.asarray(self.points, dtype=float))
         else:
-            pts = np.empty(0)
+            pts = np.asarray(self.expression_breaks, dtype=float)
         if domain is not None:
             a, b = domain.x
             pts = pts[(pts > a) & (pts < b)]
         return pts
 
     def discontinuities(self, domain: Domain | None = None) -> np.ndarray:
-        """Positions where the data jump (any kind; none for expressions)."""
+        """Positions where the data jump (any kind)."""
         if self.kind == "riemann":
             pts = np.array([self.x0]) if self.left != self.right else np.empty(0)
         elif self.kind == "piecewise_linear":
@@ -122,7 +124,7 @@ class Initial:
                                                   for i in range(len(p) - 1)], dtype=bool)
             pts = p[:-1][jump]
         else:
-            pts = np.empty(0)
+            pts = np.asarray(self.expression_jumps, dtype=float)
         if domain is not None:
             a, b = domain.x
             pts = pts[(pts >= a) & (pts <= b)]

@@ -311,7 +311,10 @@ def _initial(v: _Validator, system: EquationSystem, params: dict, domain: Domain
             if problem:
                 v.fail(f"[initial].{f}", f"{problem} everywhere on the domain", f"{e.source} (reaches {val:.6g})")
         exprs[f] = e
-    return Initial(kind, fields, expressions=exprs)
+    a, b = domain.x
+    jumps = sorted({round(x, 15) for e in exprs.values() for x in e.jumps(a, b)})
+    breaks = sorted(set(jumps) | {round(x, 15) for e in exprs.values() for x in e.kinks(a, b)})
+    return Initial(kind, fields, expressions=exprs, expression_breaks=tuple(breaks), expression_jumps=tuple(jumps))
 
 
 def _resolutions(v: _Validator, t: Mapping, label: str) -> tuple[int, ...]:
