@@ -4,6 +4,8 @@
 Exit codes: 0 done (solver failures are results, not errors), 1 the gate
 failed (an unexpected failure or a missed expectation, see ``pmbench run``),
 2 bad input (a case file, a name, a parameter: one sentence on stderr),
+also 1 when a Dask cluster cannot run the matrix (no scheduler at the
+address, or it went away: finished rows are kept, a re-run resumes),
 130 interrupted (Ctrl-C or SIGTERM; finished rows are kept).
 """
 
@@ -104,7 +106,8 @@ def cmd_run(args) -> int:
         full=args.full, out=args.out, fresh=args.fresh, jobs=args.jobs, timeout=args.timeout, memory_mb=args.memory,
         stability=False if args.no_stability else None, report=not args.no_report, gate=not args.no_gate,
         retry_timeouts=args.retry_timeouts, compare_to=args.compare, gate_time=args.gate_time,
-        plugin_paths=args.plugins, progress=Progress(args.quiet), command=_command(args))
+        plugin_paths=args.plugins, executor=args.executor, scheduler=args.scheduler, progress=Progress(args.quiet),
+        command=_command(args))
     return summary.exit_code
 
 
@@ -131,7 +134,8 @@ def cmd_stability(args) -> int:
         param, values = args.param_name or "cfl", args.cfl or args.values
     commands.stability(args.case, args.solver, param=param, values=values, ns=args.n, out=args.out, jobs=args.jobs,
                        timeout=args.timeout, memory_mb=args.memory, report=not args.no_report,
-                       plugin_paths=args.plugins, progress=Progress(args.quiet), command=_command(args))
+                       plugin_paths=args.plugins, executor=args.executor, scheduler=args.scheduler,
+                       progress=Progress(args.quiet), command=_command(args))
     return 0
 
 
@@ -158,6 +162,12 @@ def build_parser() -> argparse.ArgumentParser:
             sp.add_argument("--jobs", type=_jobs, default=None, help="parallel worker processes (default: cores)")
             sp.add_argument("--memory", type=_megabytes, default=None, metavar="MB",
                             help="memory limit per worker in MB (default: 80%% of the machine shared by the workers)")
+            sp.add_argument("--executor", choices=("local", "dask"), default=None,
+                            help="local: the local worker pool (default); dask: Dask workers, a local cluster of "
+                                 "--jobs processes or the scheduler of --scheduler / PMBENCH_SCHEDULER "
+                                 "(pip install 'pmbench[dask]')")
+            sp.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                            help="run on the workers of this running Dask scheduler (implies --executor dask)")
         sp.add_argument("--timeout", type=_seconds, default=120.0, help="time limit per run in seconds, warm-up included (default 120)")
         sp.add_argument("--quiet", action="store_true", help="no progress output")
         if out:
@@ -251,6 +261,13 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("\npmbench: interrupted; finished rows are kept, a re-run completes the rest", file=sys.stderr)
         return 130
+    except Exception as exc:
+        from .runner.matrix import RunAborted
+
+        if not isinstance(exc, RunAborted):
+            raise
+        print(f"pmbench: {exc}", file=sys.stderr)
+        return 1
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)

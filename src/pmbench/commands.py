@@ -40,6 +40,31 @@ def _registry(registry, plugin_paths, say):
     return registry
 
 
+def _executor(executor, scheduler, jobs, memory_mb, say):
+    """Where the matrix runs, as a context: ``None``/``"local"`` the local pool,
+    ``"dask"`` or a ``scheduler`` address a Dask cluster (:mod:`pmbench.cluster`),
+    else the given ``concurrent.futures`` Executor."""
+    import contextlib
+
+    if executor == "local" and scheduler:
+        raise UsageError("--scheduler runs on a Dask cluster: drop --executor local")
+    if executor not in (None, "local", "dask"):
+        return contextlib.nullcontext(executor)  # the caller's own Executor
+    if executor != "dask" and not scheduler:
+        return contextlib.nullcontext(None)  # the local pool
+    from . import cluster
+
+    try:
+        cluster.require_distributed()
+    except cluster.MissingExtra as exc:
+        raise UsageError(str(exc)) from None
+    return cluster.dask_executor(scheduler, workers=jobs, memory_mb=memory_mb, say=say)
+
+
+def _executor_notes(executor) -> list[str]:
+    return executor.notes() if hasattr(executor, "notes") else []
+
+
 @dataclass
 class RunSummary:
     """What ``run`` did: the rows, the verdict counts, where the files are, the exit code."""
@@ -66,9 +91,11 @@ def run(cases=(), *, all_cases: bool = False, solvers=None, ns=None, params=None
         out=DEFAULT_OUT, fresh: bool = False, jobs=None, timeout: float = 120.0, memory_mb=None,
         stability: bool | None = None, report: bool = True, gate: bool = True, retry_timeouts: bool = False,
         compare_to=None, gate_time: float | None = None,
-        registry=None, plugin_paths=None, executor=None, progress=None, command: str = "", say=_say) -> RunSummary:
+        registry=None, plugin_paths=None, executor=None, scheduler=None, progress=None, command: str = "",
+        say=_say) -> RunSummary:
     """``pmbench run``: the matrix, the default stability maps (with ``all_cases``
-    unless ``stability`` says otherwise), the verdicts and the report."""
+    unless ``stability`` says otherwise), the verdicts and the report; on the
+    local pool, or ``executor`` (``"dask"``, an Executor) or a Dask ``scheduler``."""
     from .runner import plan, run_matrix
     from .store import ResultStore, open_output
 
@@ -79,22 +106,24 @@ def run(cases=(), *, all_cases: bool = False, solvers=None, ns=None, params=None
     tasks = plan(registry, chosen, solvers, ns, params or {}, full=full, timeout=timeout)
     if not tasks:
         raise UsageError("no selected solver supports the selected cases")
+    where = _executor(executor, scheduler, jobs, memory_mb, say)
     fresh, note = open_output(out, command, chosen, fresh)
     if note:
         say(note)
     store = ResultStore(out, fresh=fresh)
     t0 = time.monotonic()
-    try:
-        run_matrix(tasks, store, registry, jobs=jobs, executor=executor, progress=progress, memory_mb=memory_mb,
-                   retry_timeouts=retry_timeouts)
-    finally:
-        store.flush()
-    if stability if stability is not None else all_cases:
-        from .stability import default_maps
+    with where as executor:
+        try:
+            run_matrix(tasks, store, registry, jobs=jobs, executor=executor, progress=progress, memory_mb=memory_mb,
+                       retry_timeouts=retry_timeouts)
+        finally:
+            store.flush()
+        if stability if stability is not None else all_cases:
+            from .stability import default_maps
 
-        default_maps(registry, out, jobs=jobs, progress=progress, timeout=timeout, fresh=fresh, solvers=solvers,
-                     executor=executor, memory_mb=memory_mb)
-    summary = RunSummary(out=Path(out), elapsed=time.monotonic() - t0)
+            default_maps(registry, out, jobs=jobs, progress=progress, timeout=timeout, fresh=fresh, solvers=solvers,
+                         executor=executor, memory_mb=memory_mb)
+    summary = RunSummary(out=Path(out), elapsed=time.monotonic() - t0, notes=_executor_notes(executor))
     summary.frame, groups = judge_directory(Path(out), registry, chosen)
     summary.groups = groups
     summary.counts = verdicts.counts(groups)
@@ -111,6 +140,8 @@ def run(cases=(), *, all_cases: bool = False, solvers=None, ns=None, params=None
         summary.exit_code = max(summary.exit_code, code)
     if report:
         summary.report = build_report(out, say=say)
+    for line in summary.notes:
+        say(line)
     return summary
 
 
@@ -171,9 +202,9 @@ def build_report(out, say=_say) -> Path:
 
 
 def stability(case, solver, *, param=None, values=None, ns=(), out=DEFAULT_OUT, jobs=None, timeout=120.0,
-              memory_mb=None, report: bool = True, registry=None, plugin_paths=None, executor=None, progress=None,
-              command: str = "", say=_say):
-    """``pmbench stability``: one map of outcomes over (param value) x n."""
+              memory_mb=None, report: bool = True, registry=None, plugin_paths=None, executor=None, scheduler=None,
+              progress=None, command: str = "", say=_say):
+    """``pmbench stability``: one map of outcomes over (param value) x n (where: as for :func:`run`)."""
     from .stability import stability_map
     from .store import open_output
 
@@ -181,13 +212,17 @@ def stability(case, solver, *, param=None, values=None, ns=(), out=DEFAULT_OUT, 
     if not values:
         raise UsageError("give the values to sweep with --cfl, --dt or --values")
     case = registry.case(case)
+    where = _executor(executor, scheduler, jobs, memory_mb, say)
     fresh, note = open_output(out, command, [case])
     if note:
         say(note)
-    store = stability_map(registry, case, solver, param or "cfl", values, ns, out, jobs=jobs, timeout=timeout,
-                          progress=progress, executor=executor, memory_mb=memory_mb)
+    with where as executor:
+        store = stability_map(registry, case, solver, param or "cfl", values, ns, out, jobs=jobs, timeout=timeout,
+                              progress=progress, executor=executor, memory_mb=memory_mb)
     if report:
         build_report(out, say=say)
+    for line in _executor_notes(executor):
+        say(line)
     return store
 
 

@@ -46,14 +46,36 @@ def run_matrix(tasks: list[Task], store, registry=None, jobs: int | None = None,
         LocalPool(jobs or os.cpu_count() or 1, plugin_paths, memory_mb).run(todo, finish)
 
 
+class RunAborted(RuntimeError):
+    """An executor can run no more of the matrix (its Dask scheduler went away):
+    the rows that finished are stored; the message is one sentence (the CLI's exit 1)."""
+
+
 def _run_on_executor(executor, todo, plugin_paths, finish) -> None:
     """Submit every task to someone else's executor; a task whose future fails
-    (its worker was lost after the executor's retries) is a failed row."""
-    futures = {executor.submit(run_task, t, plugin_paths): t for t in todo}
-    for fut in cf.as_completed(futures):
-        task = futures[fut]
-        try:
-            out = fut.result()
-        except Exception as exc:
-            out = {"row": failed_row(task, f"the worker failed ({type(exc).__name__}: {str(exc)[:200]})")}
-        finish(task, out)
+    (its worker was lost after the executor's retries) is a failed row.
+
+    An executor with a ``submit_task(task, plugin_paths)`` method (the Dask
+    cluster's, :class:`pmbench.cluster.DaskExecutor`) runs the task its own
+    way and always returns a row, or raises :class:`RunAborted`; any other
+    gets ``submit(run_task, task, plugin_paths)``. Leaving (done, aborted,
+    Ctrl-C) cancels what has not run."""
+    submit_task = getattr(executor, "submit_task", None)
+    futures = {}
+    try:
+        for t in todo:
+            futures[submit_task(t, plugin_paths) if submit_task else executor.submit(run_task, t, plugin_paths)] = t
+        for fut in cf.as_completed(futures):
+            task = futures.pop(fut)
+            try:
+                out = fut.result()
+            except RunAborted:
+                for other in [f for f in futures if f.done() and not f.cancelled() and f.exception() is None]:
+                    finish(futures.pop(other), other.result())  # finished before the loss: keep them
+                raise
+            except Exception as exc:
+                out = {"row": failed_row(task, f"the worker failed ({type(exc).__name__}: {str(exc)[:200]})")}
+            finish(task, out)
+    finally:
+        for fut in futures:
+            fut.cancel()

@@ -1,0 +1,102 @@
+"""What a Dask worker runs for pmbench (the client side is :mod:`pmbench.cluster`).
+
+* :class:`PmbenchWorkerPlugin`, registered by the client, is set up once on
+  every worker (and on every worker that joins or restarts later): it checks
+  that the worker's pmbench is the client's version, writes the user's plugin
+  folders that the client shipped into a folder of this host, and builds the
+  worker's registry from them once (:func:`~pmbench.runner.worker.init_worker`).
+* :func:`run_announced` is the task: it tells the client that it started (an
+  event on :data:`START_TOPIC` with the worker's address, which the client's
+  watchdog needs) and runs :func:`~pmbench.runner.worker.run_task`, whose
+  warm-up (once per worker process per solver, case and parameters) keeps
+  numba compilation out of the timings.
+
+Shipped folders are written under ``<tmp>/pmbench-plugins-<uid>/<digest>/``,
+the digest being that of the files' names and bytes: the workers of one host
+share one copy, written once (a temporary folder renamed into place), and
+numba's cache stays valid for it across runs (the files keep the client's
+modification times). This module imports ``distributed`` at its top: only
+:mod:`pmbench.cluster` imports it, and only when a cluster is used.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import socket
+import tempfile
+from pathlib import Path, PurePosixPath
+
+from distributed import get_worker
+from distributed.diagnostics.plugin import WorkerPlugin
+
+from ._version import __version__
+from .runner.worker import init_worker, run_task
+
+START_TOPIC = "pmbench-task-started"
+PLUGIN_NAME = "pmbench"
+_LOCAL_FOLDERS: tuple = ()  # where this worker's copy of the shipped plugin folders is
+
+
+def digest(name: str, is_file: bool, files) -> str:
+    """The content digest of a shipped plugin path: its name, kind, files' relative names and bytes."""
+    h = hashlib.sha256(f"{name}\0{'file' if is_file else 'folder'}\0".encode())
+    for rel, data, _ in sorted(files):
+        h.update(rel.encode() + b"\0" + len(data).to_bytes(8, "little") + data)
+    return h.hexdigest()[:20]
+
+
+def _safe(rel: str) -> PurePosixPath:
+    p = PurePosixPath(rel)
+    if p.is_absolute() or ".." in p.parts or not p.parts:
+        raise ValueError(f"a shipped plugin file has an unsafe name: {rel!r}")
+    return p
+
+
+def unpack(name: str, is_file: bool, files, root: Path | None = None) -> Path:
+    """Write one shipped plugin path under ``root``: ``files`` are (relative
+    name, bytes, mtime) triples (for a file, the one triple named ``name``).
+    Returns the local path to load: ``<root>/<digest>/<name>``."""
+    root = Path(root or Path(tempfile.gettempdir()) / f"pmbench-plugins-{os.getuid()}")
+    final = root / digest(name, is_file, files)
+    if not final.exists():
+        root.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}-", dir=root))
+        base = tmp if is_file else tmp / _safe(name)
+        for rel, data, mtime in files:
+            target = base / _safe(rel)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(data)
+            os.utime(target, (mtime, mtime))
+        try:
+            os.rename(tmp, final)
+        except OSError:  # another worker of this host wrote it first
+            shutil.rmtree(tmp, ignore_errors=True)
+    return final / name
+
+
+class PmbenchWorkerPlugin(WorkerPlugin):
+    """Set up a Dask worker for pmbench: the client's plugin folders, one registry."""
+
+    def __init__(self, shipped, version: str = __version__):
+        self.shipped = list(shipped)  # [(name, is_file, [(relative name, bytes, mtime), ...]), ...]
+        self.version = version
+
+    def setup(self, worker):
+        global _LOCAL_FOLDERS
+        if self.version != __version__:
+            raise RuntimeError(f"the worker on {socket.gethostname()} has pmbench {__version__}, the client "
+                               f"{self.version}: install the same version on both")
+        _LOCAL_FOLDERS = tuple(str(unpack(name, is_file, files)) for name, is_file, files in self.shipped)
+        init_worker(_LOCAL_FOLDERS)
+
+
+def run_announced(key: str, task) -> dict:
+    """The task on a Dask worker: announce the start, then run it like a pool worker does."""
+    try:
+        worker = get_worker()
+        worker.log_event(START_TOPIC, {"key": key, "worker": worker.address, "host": socket.gethostname()})
+    except ValueError:  # not on a worker (called directly, e.g. in a test)
+        pass
+    return run_task(task, _LOCAL_FOLDERS)
