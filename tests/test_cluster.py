@@ -192,11 +192,11 @@ def test_the_workers_load_the_plugin_folder_the_client_shipped(loopback, tmp_pat
         from pmbench import cluster_worker
         from pmbench.runner import worker
 
-        return list(cluster_worker._LOCAL_FOLDERS), sorted(worker._REGISTRY.solvers)
+        return [f for fs in cluster_worker._LOCAL_FOLDERS.values() for f in fs], sorted(worker._REGISTRY.solvers)
 
     for folders, solvers in loopback.client.run(where).values():
-        assert len(folders) == 1 and Path(folders[0]).name == TEST_SOLVERS.name
-        assert Path(folders[0]).resolve() != TEST_SOLVERS.resolve()  # a copy on the worker's side, not the client's
+        mine = [Path(f) for f in folders if Path(f).name == TEST_SOLVERS.name]
+        assert mine and TEST_SOLVERS.resolve() not in [f.resolve() for f in mine]  # the worker's copy, not the client's
         assert "sleeper" in solvers
 
 

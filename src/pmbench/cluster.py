@@ -144,7 +144,7 @@ class DaskExecutor(cf.Executor):
         self.grace, self.poll = grace, poll
         self._lock = threading.Lock()
         self._tasks: dict[str, _Submitted] = {}
-        self._shipped = None
+        self._shipped: dict[tuple, str] = {}  # plugin paths -> the name of their worker plugin
         self._closing = False
         self.unavailable: dict[str, dict[str, str]] = {}  # solver -> {host: reason}
         from .cluster_worker import START_TOPIC
@@ -177,30 +177,30 @@ class DaskExecutor(cf.Executor):
         ``{"row": ..., "profile": ...}``, or :class:`ClusterError` when the scheduler is gone."""
         from .cluster_worker import run_announced
 
-        self._ship(plugin_paths)
+        plugins = self._ship(plugin_paths)
         slug = re.sub(r"[^A-Za-z0-9_.=-]+", "-", task.label).strip("-")
         key = f"pmbench-{slug}-{uuid.uuid4().hex[:12]}"
         sub = _Submitted(task, cf.Future())
         with self._lock:
             self._tasks[key] = sub
-        sub.inner = self.client.submit(run_announced, key, task, key=key, pure=False)
+        sub.inner = self.client.submit(run_announced, key, task, plugins, key=key, pure=False)
         sub.inner.add_done_callback(functools.partial(self._finished, key))
         sub.outer.add_done_callback(functools.partial(self._abandoned, key))
         return sub.outer
 
-    def _ship(self, plugin_paths) -> None:
-        """Register the worker plugin with these plugin paths (once per set of paths)."""
-        from .cluster_worker import PLUGIN_NAME, PmbenchWorkerPlugin
+    def _ship(self, plugin_paths) -> str:
+        """Register the worker plugin of these plugin paths (once per set); returns its name."""
+        from .cluster_worker import PmbenchWorkerPlugin
 
         paths = tuple(plugin_paths or ())
-        if paths == self._shipped:
-            return
-        plugin = PmbenchWorkerPlugin([pack(p) for p in paths if Path(p).exists()])
-        try:
-            self.client.register_plugin(plugin, name=PLUGIN_NAME)
-        except Exception as exc:
-            raise ClusterError(f"the Dask workers could not set up pmbench ({_one_line(exc)})") from None
-        self._shipped = paths
+        if paths not in self._shipped:
+            plugin = PmbenchWorkerPlugin([pack(p) for p in paths if Path(p).exists()])
+            try:
+                self.client.register_plugin(plugin, name=plugin.name)
+            except Exception as exc:
+                raise ClusterError(f"the Dask workers could not set up pmbench ({_one_line(exc)})") from None
+            self._shipped[paths] = plugin.name
+        return self._shipped[paths]
 
     # --- outcomes ---------------------------------------------------------------
     def _started(self, event) -> None:

@@ -35,8 +35,7 @@ from ._version import __version__
 from .runner.worker import init_worker, run_task
 
 START_TOPIC = "pmbench-task-started"
-PLUGIN_NAME = "pmbench"
-_LOCAL_FOLDERS: tuple = ()  # where this worker's copy of the shipped plugin folders is
+_LOCAL_FOLDERS: dict[str, tuple] = {}  # plugin set -> where this worker's copy of its folders is
 
 
 def digest(name: str, is_file: bool, files) -> str:
@@ -76,27 +75,42 @@ def unpack(name: str, is_file: bool, files, root: Path | None = None) -> Path:
     return final / name
 
 
+def plugin_set(shipped) -> str:
+    """The name of a set of shipped plugin paths (and of its worker plugin on the scheduler)."""
+    h = hashlib.sha256()
+    for name, is_file, files in shipped:
+        h.update(digest(name, is_file, files).encode())
+    return f"pmbench-{h.hexdigest()[:16]}"
+
+
 class PmbenchWorkerPlugin(WorkerPlugin):
-    """Set up a Dask worker for pmbench: the client's plugin folders, one registry."""
+    """Set up a Dask worker for pmbench: the client's plugin folders, their registry built once.
+
+    One plugin per set of plugin paths (named :func:`plugin_set`), so that
+    clients with different plugins can share a scheduler."""
 
     def __init__(self, shipped, version: str = __version__):
         self.shipped = list(shipped)  # [(name, is_file, [(relative name, bytes, mtime), ...]), ...]
+        self.name = plugin_set(self.shipped)
         self.version = version
 
     def setup(self, worker):
-        global _LOCAL_FOLDERS
         if self.version != __version__:
             raise RuntimeError(f"the worker on {socket.gethostname()} has pmbench {__version__}, the client "
                                f"{self.version}: install the same version on both")
-        _LOCAL_FOLDERS = tuple(str(unpack(name, is_file, files)) for name, is_file, files in self.shipped)
-        init_worker(_LOCAL_FOLDERS)
+        folders = tuple(str(unpack(name, is_file, files)) for name, is_file, files in self.shipped)
+        init_worker(folders)
+        _LOCAL_FOLDERS[self.name] = folders
 
 
-def run_announced(key: str, task) -> dict:
-    """The task on a Dask worker: announce the start, then run it like a pool worker does."""
+def run_announced(key: str, task, plugins: str = "") -> dict:
+    """The task on a Dask worker: announce the start, then run it as a pool
+    worker does, with the registry of the plugin set ``plugins``."""
     try:
         worker = get_worker()
         worker.log_event(START_TOPIC, {"key": key, "worker": worker.address, "host": socket.gethostname()})
     except ValueError:  # not on a worker (called directly, e.g. in a test)
         pass
-    return run_task(task, _LOCAL_FOLDERS)
+    folders = _LOCAL_FOLDERS.get(plugins, ())
+    init_worker(folders)  # (cached per set of folders: this only selects it)
+    return run_task(task, folders)
