@@ -146,7 +146,7 @@ class DaskExecutor(cf.Executor):
         self._tasks: dict[str, _Submitted] = {}
         self._shipped: dict[tuple, str] = {}  # plugin paths -> the name of their worker plugin
         self._closing = False
-        self.unavailable: dict[str, dict[str, str]] = {}  # solver -> {host: reason}
+        self.unavailable: dict[str, dict] = {}  # solver -> hosts, runs and a reason
         from .cluster_worker import START_TOPIC
 
         client.subscribe_topic(START_TOPIC, self._started)
@@ -260,16 +260,18 @@ class DaskExecutor(cf.Executor):
     def _note(self, row) -> None:
         if row.get("status") == "failed" and UNAVAILABLE in str(row.get("reason", "")):
             with self._lock:
-                self.unavailable.setdefault(row["solver"], {})[str(row.get("host", "?"))] = str(row["reason"])
+                seen = self.unavailable.setdefault(row["solver"], {"hosts": set(), "runs": 0, "reason": row["reason"]})
+                seen["hosts"].add(str(row.get("host") or "?"))
+                seen["runs"] += 1
 
     def notes(self) -> list[str]:
         """One closing line per solver that the client has and some workers could not load."""
         lines = []
-        for solver, hosts in sorted(self.unavailable.items()):
-            reason = next(iter(hosts.values()))
-            why = reason[reason.index("(") :] if "(" in reason else ""
-            lines.append(f"solver {solver} did not load on the Dask workers on {', '.join(sorted(hosts))} {why}: "
-                         "its runs there failed; install its plugin there (folders given with --plugins are shipped)")
+        for solver, seen in sorted(self.unavailable.items()):
+            parts = seen["reason"].split(" (its plugin did not load there (", 1)  # run_task's words
+            why = parts[1][:-2] if len(parts) == 2 and parts[1].endswith("))") else seen["reason"]
+            lines.append(f"solver {solver} did not load on the Dask workers on {', '.join(sorted(seen['hosts']))}, "
+                         f"so its {seen['runs']} runs failed ({why}); install what its plugin needs there")
         return lines
 
     # --- the watchdog -------------------------------------------------------------
@@ -307,16 +309,25 @@ class DaskExecutor(cf.Executor):
                                                   f"{elapsed:.0f} s)"), "profile": None})
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        """Stop the watchdog; with ``wait`` (and not ``cancel_futures``) after the
+        submitted tasks finished, else cancelling them. The client stays open."""
+        if wait and not cancel_futures:
+            with self._lock:
+                running = [s.outer for s in self._tasks.values()]
+            cf.wait(running)
         self._closing = True
         self._stop.set()
         with self._lock:
-            pending = [s for s in self._tasks.values()]
+            pending = list(self._tasks.values())
             self._tasks.clear()
         for sub in pending:
             sub.outer.cancel()
-        if pending:
-            with contextlib.suppress(Exception):
+        with contextlib.suppress(Exception):
+            if pending:
                 self.client.cancel([s.inner for s in pending if s.inner is not None])
+            from .cluster_worker import START_TOPIC
+
+            self.client.unsubscribe_topic(START_TOPIC)
 
 
 # --- opening a cluster -------------------------------------------------------------
@@ -369,7 +380,9 @@ def dask_executor(scheduler: str | None = None, workers: int | None = None, memo
     """A :class:`DaskExecutor` on the scheduler at ``scheduler`` (default:
     ``PMBENCH_SCHEDULER``) or, with neither, on a local cluster of ``workers``
     processes (default: cores) with ``memory_mb`` each (default: 80% of the
-    machine shared); closed (and a local cluster stopped) on leaving."""
+    machine shared); closed (and a local cluster stopped) on leaving. (From a
+    script, open it under ``if __name__ == "__main__":``: the local cluster's
+    workers are spawned processes that import the main module.)"""
     distributed = require_distributed()
     say = say or (lambda line: None)
     scheduler = scheduler or os.environ.get(SCHEDULER_ENV) or None
@@ -389,7 +402,7 @@ def dask_executor(scheduler: str | None = None, workers: int | None = None, memo
         yield executor
     finally:
         if executor is not None:
-            executor.shutdown(wait=False)
+            executor.shutdown(wait=False, cancel_futures=True)
         with contextlib.suppress(Exception):
             client.close(timeout=5)
         if cluster is not None:
