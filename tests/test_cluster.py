@@ -311,23 +311,27 @@ def pmbench_register_solvers(register):
 def test_time_limits_hold_on_the_cluster(loopback, tmp_path):
     """A cooperative run over its limit fails by itself; one that never checks
     the time is stopped by restarting its worker (grace 1 s instead of 10 s)."""
-    from pmbench import commands
     from pmbench.cluster import DaskExecutor
+    from pmbench.registry import load_registry
+    from pmbench.runner import plan, run_matrix
+    from pmbench.store import ResultStore
 
+    registry = load_registry([str(TEST_SOLVERS)])
+    tasks = plan(registry, [registry.case("burgers-sine-nwave")], ["sleeper", "stubborn"], [40], {"seconds": 30},
+                 timeout=1.5)
+    store = ResultStore(tmp_path)
     executor = DaskExecutor(loopback.client, grace=1.0, poll=0.2)
     try:
-        summary = commands.run(["burgers-sine-nwave"], solvers=["sleeper", "stubborn"], ns=[40],
-                               params={"seconds": 30}, timeout=1.5, out=tmp_path, report=False, gate=False,
-                               plugin_paths=[str(TEST_SOLVERS)], executor=executor, say=lambda line: None)
+        run_matrix(tasks, store, registry, executor=executor)
     finally:
         executor.shutdown()
-    frame = summary.frame.set_index("solver")
-    assert (frame["status"] == "failed").all()
-    assert frame.loc["sleeper", "reason"].startswith("time limit of 1.5 s exceeded")
-    stubborn = frame.loc["stubborn", "reason"]
+    rows = {r["solver"]: r for r in store.rows.values()}
+    assert sorted(rows) == ["sleeper", "stubborn"] and all(r["status"] == "failed" for r in rows.values())
+    assert rows["sleeper"]["reason"].startswith("time limit of 1.5 s exceeded")
+    stubborn = rows["stubborn"]["reason"]
     assert stubborn.startswith("time limit of 1.5 s exceeded (the run did not stop by itself; its worker on "), stubborn
     assert "was restarted" in stubborn, stubborn
-    assert str(frame.loc["stubborn", "timed_out"]).lower() == "true"
+    assert rows["stubborn"]["timed_out"] and rows["stubborn"]["host"] == socket.gethostname()
 
 
 def test_a_lost_scheduler_ends_the_run_and_the_same_command_resumes(tmp_path):
