@@ -14,15 +14,20 @@ medians are kept (the machine is shared).
 
 * ``work_s_per_task``: ``run_task`` alone, per task;
 * ``pool_s_per_task``, ``cluster_s_per_task``: wall time of the matrix per task;
-* ``pool_overhead_s_per_task``, ``cluster_overhead_s_per_task``: worker-seconds
-  per task beyond the work, ``wall x WORKERS / tasks - work``: what each task
-  costs on top of its run (for the cluster: serialising the task and its
-  row, the scheduler, the start event; for the pool: forking, pipes);
+* ``cluster_extra_s_per_task``: the worker-seconds a task costs on the
+  cluster beyond the pool, ``(cluster - pool) x WORKERS``: serialising the
+  task and its row, the scheduler's round trips, the start event (the
+  difference of two runs under the same load, which a shared machine
+  inflates less than each absolute figure);
 * ``latency_s``: one task alone, submitted and its row back;
 * ``noop_roundtrip_s``: ``client.submit`` of a function that does nothing, to its result;
-* ``run_length_for_90pct_s``: ``9 x cluster overhead``: from this run length
-  on, the workers spend at least 90% of their time in the runs, so k such
-  machines give about k times one machine's throughput.
+* ``client_s_per_row``: what this process spends storing one row (the
+  store's logged, fsynced line): the serial part of any run;
+* ``run_length_for_90pct_s``: ``9 x cluster_extra``: from this run length
+  on, a cluster loses under 10% of its workers' time to scheduling, so k
+  machines give about k times one machine's throughput;
+* ``workers_per_run_second``: ``1 / client_s_per_row``: the client keeps up
+  with ``W`` workers while ``W / run length`` stays under this.
 
 No assertion on time (only that every row is ok). Run it with
 ``pytest benchmarks/bench_cluster.py --benchmark-only``; under
@@ -80,17 +85,26 @@ def _noop(x):
     return x
 
 
+def _client_seconds_per_row(row, out, count: int = 50) -> float:
+    store = ResultStore(out, fresh=True, profiles=False)
+    t0 = time.perf_counter()
+    for n in range(count):
+        store.add(dict(row, n=n))
+    return (time.perf_counter() - t0) / count
+
+
 def test_scheduling_overhead_per_task(benchmark, tmp_path):
     from pmbench.cluster import dask_executor
+    from pmbench.runner.worker import run_task
 
     registry = pmbench.load_registry([str(TEST_SOLVERS)])
     count, rounds = (TASKS, ROUNDS) if not benchmark.disabled else (6, 1)
     tasks = _tasks(registry, count)
-    work, pool, on_cluster, latency, noop = [], [], [], [], []
+    work, pool, on_cluster, latency, noop, client = [], [], [], [], [], []
+    row = run_task(tasks[0], registry.plugin_paths)["row"]
     with dask_executor(workers=WORKERS) as executor:
         _matrix_seconds(tasks, registry, tmp_path / "warm", executor)  # warm-up: registry, numba, the plugin copy
         _matrix_seconds(tasks, registry, tmp_path / "warm-pool")
-        _work_seconds(tasks, registry.plugin_paths)
 
         def one_round():
             i = len(pool)
@@ -101,13 +115,15 @@ def test_scheduling_overhead_per_task(benchmark, tmp_path):
             t0 = time.perf_counter()
             executor.client.submit(_noop, i, pure=False).result()
             noop.append(time.perf_counter() - t0)
+            client.append(_client_seconds_per_row(row, tmp_path / f"rows{i}"))
 
         benchmark.pedantic(one_round, rounds=rounds, iterations=1, warmup_rounds=0)
     w, p, c = (statistics.median(v) / count for v in (work, pool, on_cluster))
-    overhead = c * WORKERS - w
+    extra = (c - p) * WORKERS
+    per_row = statistics.median(client)
     benchmark.extra_info.update(
         tasks=count, workers=WORKERS, rounds=rounds, work_s_per_task=w, pool_s_per_task=p, cluster_s_per_task=c,
-        pool_overhead_s_per_task=p * WORKERS - w, cluster_overhead_s_per_task=overhead,
-        latency_s=statistics.median(latency), noop_roundtrip_s=statistics.median(noop),
-        run_length_for_90pct_s=9 * max(overhead, 0.0),
+        cluster_extra_s_per_task=extra, latency_s=statistics.median(latency),
+        noop_roundtrip_s=statistics.median(noop), client_s_per_row=per_row,
+        run_length_for_90pct_s=9 * max(extra, 0.0), workers_per_run_second=1.0 / per_row,
     )
