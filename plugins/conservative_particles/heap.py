@@ -7,21 +7,21 @@ is log4 n -- the heap holds one event per particle pair, 10^6 and more.
 
 An entry is *stale* (skipped when popped) once ``version`` differs from the
 current version of element ``id``: lazy invalidation, so a changed pair costs
-one push, O(log n), and no search. ``meta[HSIZE]`` holds the number of entries.
+one push, O(log n), and no search. ``meta[M_HSIZE]`` holds the number of entries.
 """
 
 from __future__ import annotations
 
 from numba import njit
 
-HSIZE = 3  # index into the integer meta array (shared with kernels.py)
+from .layout import M_HSIZE
 
 
 @njit(cache=True)
 def heap_push(H, meta, t, i, v, ty):
     """Insert (t, i, v, ty) and sift up."""
-    k = meta[HSIZE]
-    meta[HSIZE] = k + 1
+    k = meta[M_HSIZE]
+    meta[M_HSIZE] = k + 1
     while k > 0:
         p = (k - 1) >> 2
         if H[p, 0] <= t:
@@ -66,8 +66,8 @@ def _sift_down(H, n, k, t, i, v, ty):
 @njit(cache=True)
 def heap_pop(H, meta):
     """Remove the root (the earliest event)."""
-    n = meta[HSIZE] - 1
-    meta[HSIZE] = n
+    n = meta[M_HSIZE] - 1
+    meta[M_HSIZE] = n
     if n <= 0:
         return
     _sift_down(H, n, 0, H[n, 0], H[n, 1], H[n, 2], H[n, 3])
@@ -76,7 +76,7 @@ def heap_pop(H, meta):
 @njit(cache=True)
 def heap_compact(H, meta, VER, KIND):
     """Drop the stale entries and rebuild the heap in place (O(n))."""
-    n = meta[HSIZE]
+    n = meta[M_HSIZE]
     m = 0
     for k in range(n):
         i = int(H[k, 1])
@@ -86,6 +86,6 @@ def heap_compact(H, meta, VER, KIND):
             H[m, 2] = H[k, 2]
             H[m, 3] = H[k, 3]
             m += 1
-    meta[HSIZE] = m
+    meta[M_HSIZE] = m
     for s in range((m - 2) >> 2, -1, -1):
         _sift_down(H, m, s, H[s, 0], H[s, 1], H[s, 2], H[s, 3])

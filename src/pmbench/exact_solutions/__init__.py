@@ -5,7 +5,7 @@
 * continuity: characteristics traced back through the travel-time integral
   (:mod:`.continuity`);
 * scalar laws with a convex (or concave) flux: the Lax-Oleinik formula
-  (:mod:`.scalar`), exact after shocks form and interact; a nonconvex flux
+  (:mod:`.lax_oleinik`), exact after shocks form and interact; a nonconvex flux
   with piecewise-constant data: the superposition of convex-hull Riemann
   solutions while their waves do not meet;
 * shallow water and Euler with piecewise-constant data: the superposition of
@@ -46,7 +46,7 @@ def _riemann_problem(system, params, left, right, x0):
 
         return ShallowWaterRiemann(left, right, params["g"], x0=x0)
     if system.name == "scalar":
-        from .scalar import ScalarRiemann
+        from .scalar_riemann import ScalarRiemann
 
         return ScalarRiemann(system.flux_of(params), left["u"], right["u"], x0=x0)
     raise ExactNotAvailable(f"no Riemann solver for {system.name}")
@@ -216,7 +216,7 @@ def _piecewise_constant_solution(case):
 
 
 def _scalar_solution(case):
-    from .scalar import LaxOleinik
+    from .lax_oleinik import LaxOleinik
 
     flux = case.flux
     domain, initial = case.domain, case.initial
