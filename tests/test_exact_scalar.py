@@ -18,7 +18,8 @@ from scipy.optimize import brentq
 
 from pmbench.case import Domain
 from pmbench.exact.base import ExactNotAvailable
-from pmbench.exact.scalar import LaxOleinik, ScalarRiemann
+from pmbench.exact.lax_oleinik import LaxOleinik
+from pmbench.exact.scalar_riemann import ScalarRiemann
 from pmbench.models.fluxes import Flux
 from pmbench.quadrature import cell_integrals
 

@@ -42,7 +42,7 @@ def _riemann_problem(system, params, left, right, x0):
 
         return ShallowWaterRiemann(left, right, params["g"], x0=x0)
     if system.name == "scalar":
-        from .scalar import ScalarRiemann
+        from .scalar_riemann import ScalarRiemann
 
         return ScalarRiemann(system.flux_of(params), left["u"], right["u"], x0=x0)
     raise ExactNotAvailable(f"no Riemann solver for {system.name}")
@@ -196,7 +196,7 @@ def _piecewise_constant_solution(case):
 
 
 def _scalar_solution(case):
-    from .scalar import LaxOleinik
+    from .lax_oleinik import LaxOleinik
 
     flux = case.flux
     domain, initial = case.domain, case.initial
