@@ -28,8 +28,10 @@ import pytest
 
 import pmbench
 from benchkit import fastest_seconds, skip_unless_benchmarking
-from pmbench_plugins.conservative_particles import kernels as K
+from pmbench_plugins.conservative_particles.events import run_events
 from pmbench_plugins.conservative_particles.initial import initial_particles
+from pmbench_plugins.conservative_particles.layout import M_EVENTS, RUN_DONE, Params
+from pmbench_plugins.conservative_particles.schedule import schedule_all
 from pmbench_plugins.conservative_particles.state import build_state
 
 SOLVER = "conservative-particles"
@@ -98,22 +100,23 @@ def test_event_batch_large_n(benchmark):
     flux = case.flux
     x, u, kinds, h = initial_particles(case, n, np.empty(0))
     t_stop = case.run.t_end / 2
-    prm = (int(flux.kind), float(flux.a), True, 1.0, 0.0, 1.0, 4.0 / 3.0 * h, False, case.run.t_end)
+    prm = Params(flux_kind=int(flux.kind), flux_a=float(flux.a), periodic=True, length=1.0, a=0.0, b=1.0,
+                 d_max=4.0 / 3.0 * h, track=False, t_end=case.run.t_end)
     infl = np.empty(0)
     done = {}
 
     def setup():
         st = build_state(x, u, kinds, flux, True)
-        K.schedule_all(st, prm, 0.0)
+        schedule_all(st, prm, 0.0)
         return (st,), {}
 
     def batch(st):
         t0 = time.perf_counter()
-        code = K.run_events(st, prm, infl, t_stop)
-        done.update(code=code, events=int(st[3][K.M_EVENTS]), seconds=time.perf_counter() - t0)
+        code = run_events(st, prm, infl, t_stop)
+        done.update(code=code, events=int(st.meta[M_EVENTS]), seconds=time.perf_counter() - t0)
 
     benchmark.pedantic(batch, setup=setup, rounds=3, iterations=1, warmup_rounds=1)
-    assert done["code"] == K.RUN_DONE
+    assert done["code"] == RUN_DONE
     seconds = fastest_seconds(benchmark, done["seconds"])
     benchmark.extra_info.update(n=n, steps=done["events"], events_per_s=done["events"] / seconds,
                                 particle_steps_per_s=done["events"] / seconds, l1_u=float("nan"))

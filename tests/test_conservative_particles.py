@@ -19,7 +19,7 @@ import pmbench
 from pmbench.exact import exact_solution
 from pmbench.models.fluxes import BUCKLEY_LEVERETT, BURGERS, QUARTIC, df
 from pmbench_plugins.conservative_particles.area import area_coef, inv_df
-from pmbench_plugins.conservative_particles.kernels import merge_value
+from pmbench_plugins.conservative_particles.merge import merge_value
 
 SOLVER = "conservative-particles"
 EPS = np.finfo(float).eps

@@ -140,6 +140,17 @@ def partial_area(kind, fa, x, xa, ua, sa, xb, ub, sb):
 
 
 @njit(cache=True)
+def partial_between(kind, fa, x, xa, ua, sa, xb, ub, sb):
+    """int_{xa}^{x} of the interpolant, signed, for any x: outside [xa, xb] the
+    interpolant continues as the constant end states ua (left) and ub (right)."""
+    if x <= xa:
+        return (x - xa) * ua
+    if x >= xb:
+        return (xb - xa) * area_coef(kind, fa, ua, ub) + (x - xb) * ub
+    return partial_area(kind, fa, x, xa, ua, sa, xb, ub, sb)
+
+
+@njit(cache=True)
 def compatible(u1, u2, inflections):
     """True when no inflection value lies strictly between u1 and u2 (f' monotone)."""
     lo = min(u1, u2)

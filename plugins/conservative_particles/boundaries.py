@@ -10,19 +10,12 @@ from numba import njit
 
 from pmbench.models.fluxes import f
 
-from .area import area_coef, g_of, interp_value
-from .chain import *  # noqa: F403
+from .area import area_coef, g_of, partial_between
+from .chain import add_inflow, charlike, free_slot, left_char, right_char, unlink
+from .layout import (F_S, F_U, F_X, FM_TB, I_KIND, I_NEXT, I_PREV, I_QL, I_QR, INF, M_COUNT, M_DROPPED, M_HEAD,
+                     M_TAIL)
 from .schedule import schedule
-from .shocks import recommit_shock, shock_phi_at, shock_target, shock_x
-
-
-@njit(cache=True)
-def elem_x(st, prm, e, t):
-    """Position of list element e at time t (its own frame)."""
-    if charlike(st[1][0][e]):
-        return st[0][0][e] + st[0][2][e] * t
-    X_, ul, ur, ok = shock_x(st, prm, e, t)
-    return X_
+from .shocks import elem_x, recommit_shock, shock_phi_at, shock_target, shock_x
 
 
 @njit(cache=True)
@@ -30,11 +23,11 @@ def cross_time(st, prm, e, xb, t0, t1):
     """First time in (t0, t1) at which element e reaches xb (inf if none):
     linear for a characteristic; for a tracked shock a sign change of
     X(t) - xb over [t0, t1], refined by the Illinois method."""
-    if charlike(st[1][0][e]):
-        s = st[0][2][e]
+    if charlike(st.I[I_KIND][e]):
+        s = st.F[F_S][e]
         if s == 0.0:
             return INF
-        tc = (xb - st[0][0][e]) / s
+        tc = (xb - st.F[F_X][e]) / s
         return tc if t0 < tc < t1 else INF
     ha = elem_x(st, prm, e, t0) - xb
     hb = elem_x(st, prm, e, t1) - xb
@@ -85,10 +78,8 @@ def drop_end(st, prm, side, t):
     outside the domain). A tracked shock that becomes the end, or whose anchor
     was the dropped element, keeps its area relation (PHI carried over as in
     an absorption); a dropped shock frees its virtual particles."""
-    PREV = st[1][1]
-    NEXT = st[1][2]
-    KIND = st[1][0]
-    meta = st[3]
+    KIND, PREV, NEXT = st.I[I_KIND], st.I[I_PREV], st.I[I_NEXT]
+    meta = st.meta
     e = meta[M_HEAD] if side == 0 else meta[M_TAIL]
     n = NEXT[e] if side == 0 else PREV[e]
     shock_n = not charlike(KIND[n])
@@ -103,8 +94,8 @@ def drop_end(st, prm, side, t):
     if shock_n:
         recommit_shock(st, prm, n, Xn, t, tg + shock_phi_at(st, prm, n, Xn, t) - phi_old)
     if not charlike(KIND[e]):
-        free_slot(st, st[1][4][e])
-        free_slot(st, st[1][5][e])
+        free_slot(st, st.I[I_QL][e])
+        free_slot(st, st.I[I_QR][e])
     free_slot(st, e)
     meta[M_DROPPED] += 1
     schedule(st, prm, n, t)
@@ -121,20 +112,14 @@ def boundary_flux(st, prm, t0, t1):
     the characteristics A and B, d/dt int_{x_A(t)}^{a} u dx = -f(u(a,t)) - g(u_A),
     so int f(u(a,t)) dt = -[int_{x_A}^{a} u dx] - g(u_A)(t1 - t0); beyond the
     list the state is constant. The interval is split where an element crosses."""
-    X = st[0][0]
-    U = st[0][1]
-    S = st[0][2]
-    KIND = st[1][0]
-    NEXT = st[1][2]
-    PREV = st[1][1]
-    meta = st[3]
-    fmeta = st[4]
-    kind = prm[0]
-    fa = prm[1]
+    X, U, S = st.F[F_X], st.F[F_U], st.F[F_S]
+    PREV, NEXT = st.I[I_PREV], st.I[I_NEXT]
+    meta, fmeta = st.meta, st.fmeta
+    kind, fa = prm.flux_kind, prm.flux_a
     if t1 <= t0:
         return
     for side in range(2):
-        xb = prm[4] if side == 0 else prm[5]
+        xb = prm.a if side == 0 else prm.b
         sign = 1.0 if side == 0 else -1.0
         tc = t0
         for guard in range(1000000):
@@ -184,15 +169,10 @@ def boundary_flux(st, prm, t0, t1):
 def window_area(st, prm, P, Q, t):
     """int over [a, b] of the characteristic list from P to Q (list order,
     open domain), with the constant states beyond the list if P or Q is an end."""
-    X = st[0][0]
-    U = st[0][1]
-    S = st[0][2]
-    PREV = st[1][1]
-    NEXT = st[1][2]
-    a = prm[4]
-    b = prm[5]
-    kind = prm[0]
-    fa = prm[1]
+    X, U, S = st.F[F_X], st.F[F_U], st.F[F_S]
+    PREV, NEXT = st.I[I_PREV], st.I[I_NEXT]
+    a, b = prm.a, prm.b
+    kind, fa = prm.flux_kind, prm.flux_a
     total = 0.0
     xk = X[P] + S[P] * t
     if PREV[P] < 0 and xk > a:
@@ -215,13 +195,3 @@ def window_area(st, prm, P, Q, t):
         total += (b - max(xk, a)) * U[Q]
     return total
 
-
-@njit(cache=True)
-def partial_between(kind, fa, x, xa, ua, sa, xb, ub, sb):
-    """int_{xa}^{x} of the interpolant (signed; constant extension outside [xa, xb])."""
-    if x <= xa:
-        return (x - xa) * ua
-    if x >= xb:
-        return (xb - xa) * area_coef(kind, fa, ua, ub) + (x - xb) * ub
-    v = interp_value(kind, fa, x, xa, ua, sa, xb, ub, sb)
-    return (x - xa) * area_coef(kind, fa, ua, v)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import kernels as K
+from .layout import CHAR, INFL
 
 JUMP_REFINEMENT = 8
 
@@ -79,7 +79,7 @@ def initial_particles(case, n: int, inflections: np.ndarray):
             u = np.append(u, ub)
     if len(inflections):
         x, u = _refine_straddling_jumps(case, x, u, h, inflections)
-    kinds = np.full(len(x), K.CHAR, dtype=np.int64)
+    kinds = np.full(len(x), CHAR, dtype=np.int64)
     if len(inflections):
         x, u, kinds = _add_inflection_particles(case, x, u, kinds, inflections)
     return x, u, kinds, h
@@ -140,6 +140,6 @@ def _add_inflection_particles(case, x, u, kinds, inflections):
     key = np.concatenate([np.arange(len(x), dtype=float)] + new_key)
     x = np.concatenate([x] + new_x)
     u = np.concatenate([u] + new_u)
-    kinds = np.concatenate([kinds] + [np.full(len(v), K.INFL, dtype=np.int64) for v in new_x])
+    kinds = np.concatenate([kinds] + [np.full(len(v), INFL, dtype=np.int64) for v in new_x])
     order = np.lexsort((key, x))
     return x[order], u[order], kinds[order]

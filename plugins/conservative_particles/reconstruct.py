@@ -25,12 +25,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from . import kernels as K
 from pmbench.models.fluxes import df_array
 
 from .area import area_coef, interp_value, inv_df
+from .layout import INFL_SHOCK, MERGED
 
-SHOCK_PARTICLES = (K.MERGED, K.INFL_SHOCK)
+SHOCK_PARTICLES = (MERGED, INFL_SHOCK)
 
 
 @njit(cache=True)

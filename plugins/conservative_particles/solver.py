@@ -14,19 +14,20 @@ import pandas as pd
 
 import pmbench
 
-from . import kernels as K
+from . import layout
 from .initial import initial_particles
 from .reconstruct import SHOCK_PARTICLES, Reconstruction
+from .schedule import schedule_all
 from .state import build_state, domain_area, extract, grow, run_samples
 
 SAMPLES_PER_CALL = 16
 
 FAIL_TEXT = {
-    K.FAIL_ORDER: "particles out of order after a merge",
-    K.FAIL_FEW: "too few particles left to merge",
-    K.FAIL_SPECIAL: "no feasible merge stencil",
-    K.FAIL_SHOCK: "the position of a tracked shock could not be solved",
-    K.FAIL_NAN: "a merge gave a non-finite value",
+    layout.FAIL_ORDER: "particles out of order after a merge",
+    layout.FAIL_FEW: "too few particles left to merge",
+    layout.FAIL_SPECIAL: "no feasible merge stencil",
+    layout.FAIL_SHOCK: "the position of a tracked shock could not be solved",
+    layout.FAIL_NAN: "a merge gave a non-finite value",
 }
 
 
@@ -68,34 +69,35 @@ class ConservativeParticles(pmbench.Solver):
         infl = _inflections(case, flux)
         x, u, kinds, h = initial_particles(case, n, infl)
         st = build_state(x, u, kinds, flux, periodic)
-        prm = (int(flux.kind), float(flux.a), bool(periodic), float(b - a), float(a), float(b),
-               float(d_max * h), bool(track), t_end)
-        K.schedule_all(st, prm, 0.0)
+        prm = layout.Params(flux_kind=int(flux.kind), flux_a=float(flux.a), periodic=bool(periodic),
+                            length=float(b - a), a=float(a), b=float(b), d_max=float(d_max * h), track=bool(track),
+                            t_end=t_end)
+        schedule_all(st, prm, 0.0)
         samples = int(max(10, min(int(history_samples), 2 * 10**7 // max(len(x), 1))))
         times = np.linspace(0.0, t_end, samples + 1)
         mass = np.empty(samples + 1)
         inflow = np.zeros(samples + 1)
         count = np.empty(samples + 1, dtype=np.int64)
         mass[0] = domain_area(st, prm, 0.0)
-        count[0] = st[3][K.M_COUNT]
+        count[0] = st.meta[layout.M_COUNT]
         k = 1
         while k <= samples:
             # a few samples per kernel call; the run's time limit is checked between calls
             code, k = run_samples(st, prm, infl, times, k, min(k + SAMPLES_PER_CALL, samples + 1), h, mass, inflow, count)
-            if code == K.RUN_SPACE:
+            if code == layout.RUN_SPACE:
                 st = grow(st)
                 continue
-            if code == K.RUN_FAIL:
-                tf = float(st[4][K.FM_FAILT])
-                reason = FAIL_TEXT.get(int(st[3][K.M_FAIL]), "failure")
+            if code == layout.RUN_FAIL:
+                tf = float(st.fmeta[layout.FM_FAILT])
+                reason = FAIL_TEXT.get(int(st.meta[layout.M_FAIL]), "failure")
                 return pmbench.Result(t=tf, x=np.empty(0), fields={}, status="failed",
-                                      reason=f"{reason} at t = {tf:.6g}", steps=int(st[3][K.M_EVENTS]),
+                                      reason=f"{reason} at t = {tf:.6g}", steps=int(st.meta[layout.M_EVENTS]),
                                       events=_events(st))
             pmbench.check_time(float(times[k - 1]))
         max_count = int(count.max())
         kinds_o, pos, ul, ur, gaps = extract(st, prm, t_end)
         rec = Reconstruction(flux, dom, kinds_o, pos, ul, ur, gaps, bool(postprocess) and not track, inflections=infl)
-        is_shock = kinds_o == K.SHOCK
+        is_shock = kinds_o == layout.SHOCK
         xs = np.concatenate([pos, pos[is_shock]])
         us = np.concatenate([ul, ur[is_shock]])
         order = np.argsort(xs, kind="stable")
@@ -104,15 +106,15 @@ class ConservativeParticles(pmbench.Solver):
             xs = dom.wrap(xs)
         history = pd.DataFrame({"t": times, "mass": mass, "inflow_mass": inflow, "particles": count})
         ev = _events(st)
-        steps = int(st[3][K.M_EVENTS])
+        steps = int(st.meta[layout.M_EVENTS])
         ev["particle_steps"] = steps
         diag = {
             "particles_final": float(len(pos)),
             "particles_max": float(max_count),
             "shock_particles": float(np.isin(kinds_o, SHOCK_PARTICLES).sum() + is_shock.sum()),
-            "tvd_violations": float(st[3][K.M_TVD_VIOL]),
-            "entropy_violations": float(st[3][K.M_ENTROPY_VIOL]),
-            "max_cluster": float(st[3][K.M_MAXCLUSTER]),
+            "tvd_violations": float(st.meta[layout.M_TVD_VIOL]),
+            "entropy_violations": float(st.meta[layout.M_ENTROPY_VIOL]),
+            "max_cluster": float(st.meta[layout.M_MAXCLUSTER]),
         }
         return pmbench.Result(t=t_end, x=xs, fields={"u": us}, steps=steps, events=ev, history=history,
                               reconstructor=rec, diagnostics=diag)
@@ -127,17 +129,17 @@ def _inflections(case, flux) -> np.ndarray:
 
 
 def _events(st) -> dict:
-    m = st[3]
+    m = st.meta
     return {
-        "merges": int(m[K.M_MERGES]),
-        "insertions": int(m[K.M_INSERTS]),
-        "cluster_merges": int(m[K.M_CLUSTER]),
-        "special_merges": int(m[K.M_SPECIAL]),
-        "shocks_created": int(m[K.M_SHOCKS]),
-        "absorptions": int(m[K.M_ABSORB]),
-        "shock_merges": int(m[K.M_SHOCKMERGE]),
-        "dropped": int(m[K.M_DROPPED]),
-        "inflow_insertions": int(m[K.M_INFLOW_INS]),
-        "rechecks": int(m[K.M_RECHECK]),
-        "boundary_merges": int(m[K.M_BOUNDARY_MERGES]),
+        "merges": int(m[layout.M_MERGES]),
+        "insertions": int(m[layout.M_INSERTS]),
+        "cluster_merges": int(m[layout.M_CLUSTER]),
+        "special_merges": int(m[layout.M_SPECIAL]),
+        "shocks_created": int(m[layout.M_SHOCKS]),
+        "absorptions": int(m[layout.M_ABSORB]),
+        "shock_merges": int(m[layout.M_SHOCKMERGE]),
+        "dropped": int(m[layout.M_DROPPED]),
+        "inflow_insertions": int(m[layout.M_INFLOW_INS]),
+        "rechecks": int(m[layout.M_RECHECK]),
+        "boundary_merges": int(m[layout.M_BOUNDARY_MERGES]),
     }

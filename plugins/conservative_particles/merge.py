@@ -1,32 +1,14 @@
-"""The event-driven particle method (numba): merges, insertions and the
-event loop over a doubly linked list of elements and a heap of pair events
-(the pieces: :mod:`.chain`, :mod:`.schedule`, :mod:`.shocks`,
-:mod:`.track_events`, :mod:`.boundaries`, :mod:`.heap`).
+"""The merge of colliding particles (choice B; Farjoun & Seibold 2009, Sec. 4
+and 6): the pair, and every neighbour at the same point running into it,
+become one particle whose value solves the area balance (16) over the
+stencil of their neighbours L..R,
 
-Elements (structure of arrays, one slot each; ``st`` is the tuple of arrays):
+    (x_m - x_L) a(u_L, w) + (x_R - x_m) a(w, u_R) = int_{x_L}^{x_R} u_h dx,
 
-* characteristic particles (kind CHAR, MERGED = a shock particle of choice B,
-  INFL = an inflection particle, INFL_SHOCK = an inflection particle made by
-  the special merge): ``x(t) = X + S t`` with ``S = f'(U)`` (``du/dt = 0``);
-* tracked shocks (kind SHOCK, choice A): position ``X`` at time ``TS``, left
-  and right states given by the similarity interpolants through the virtual
-  particles ``QL``/``QR`` (kind VIRTUAL: characteristics that entered the
-  shock, still moving, no longer in the list);
-* periodic domains: positions are unwrapped; the pair (last, ``head``) is
-  measured with ``+L``.
-
-Events, one per neighbouring pair, keyed by its left element, valid while
-``VER`` of that element is unchanged: collision (3, 4), insertion (gap reaches
-``d_max``), meeting of a tracked shock with a neighbour, or a re-check.
-
-Conservation: a merge solves the area balance (16) over the stencil L..R, an
-insertion puts the particle on the interpolant (the area (15) is unchanged),
-a tracked shock sits where the area between its anchors is
-``Phi0 + [g](t - t0)``, which is the Rankine-Hugoniot condition integrated
-exactly (no ODE error). Open ends: the inflow ``int f(u(a,t)) - f(u(b,t)) dt``
-is accumulated exactly between events.
-"""
-
+so the total area is unchanged; the root lies between the merged values (TVD)
+and the merge does not increase the entropy int u^2/2 dx (Lemma 26, checked).
+A stencil whose values straddle an inflection value of the flux gives an
+inflection particle placed by the balance (the special merge of Sec. 6)."""
 
 from __future__ import annotations
 
@@ -35,13 +17,13 @@ from numba import njit
 
 from pmbench.models.fluxes import d2f, df
 
-from .area import area_coef, compatible, entropy_coef, inv_df
-from .boundaries import boundary_flux, window_area
-from .chain import *  # noqa: F403
-from .heap import heap_compact, heap_pop
-from .schedule import schedule, schedule_all  # noqa: F401
-from .shocks import shock_x  # noqa: F401  (used through this module by state.py)
-from .track_events import absorb_left, absorb_right, create_shock, merge_shocks
+from .area import area_coef, compatible, entropy_coef
+from .boundaries import window_area
+from .chain import add_inflow, charlike, free_slot, link_between, next_offset, prev_offset
+from .layout import (F_S, F_U, F_X, FAIL_FEW, FAIL_NAN, FAIL_ORDER, FAIL_SPECIAL, I_KIND, I_NEXT, I_PREV, I_VER, INF,
+                     INFL_SHOCK, M_BOUNDARY_MERGES, M_CLUSTER, M_COUNT, M_ENTROPY_VIOL, M_HEAD, M_MAXCLUSTER, M_MERGES,
+                     M_SPECIAL, M_TAIL, M_TVD_VIOL, MERGED)
+from .schedule import schedule
 
 
 @njit(cache=True)
@@ -88,47 +70,67 @@ def merge_value(kind, fa, xL, uL, xc, xR, uR, A, wlo, whi):
 
 
 @njit(cache=True)
-def stencil_area(st, prm, L, R, t):
-    """Area of the interpolants from element L to element R (list order), in L's frame."""
-    X = st[0][0]
-    U = st[0][1]
-    S = st[0][2]
-    NEXT = st[1][2]
-    kind = prm[0]
-    fa = prm[1]
-    A = 0.0
-    k = L
-    xk = X[k] + S[k] * t
-    head = st[3][M_HEAD]
-    Lp = prm[3] if prm[2] else 0.0
-    while k != R:
-        n = NEXT[k]
-        xn = X[n] + S[n] * t + (Lp if n == head else 0.0) + (xk - (X[k] + S[k] * t))
-        A += (xn - xk) * area_coef(kind, fa, U[k], U[n])
-        k = n
-        xk = xn
-    return A
-
-
-@njit(cache=True)
-def stencil_entropy(st, prm, L, R, t):
-    """int eta(u) dx, eta = u^2/2, over the interpolants from L to R (L's frame)."""
-    X = st[0][0]
-    U = st[0][1]
-    S = st[0][2]
-    NEXT = st[1][2]
-    head = st[3][M_HEAD]
-    Lp = prm[3] if prm[2] else 0.0
-    E = 0.0
+def stencil_integral(st, prm, L, R, t, entropy):
+    """int u_h dx (``entropy`` false) or int eta(u_h) dx, eta = u^2/2 (true),
+    over the interpolants from element L to element R (list order), in L's frame."""
+    X, U, S = st.F[F_X], st.F[F_U], st.F[F_S]
+    NEXT = st.I[I_NEXT]
+    kind, fa = prm.flux_kind, prm.flux_a
+    head = st.meta[M_HEAD]
+    Lp = prm.length if prm.periodic else 0.0
+    total = 0.0
     k = L
     xk = X[k] + S[k] * t
     while k != R:
         n = NEXT[k]
         xn = X[n] + S[n] * t + (Lp if n == head else 0.0) + (xk - (X[k] + S[k] * t))
-        E += (xn - xk) * entropy_coef(prm[0], prm[1], U[k], U[n])
+        c = entropy_coef(kind, fa, U[k], U[n]) if entropy else area_coef(kind, fa, U[k], U[n])
+        total += (xn - xk) * c
         k = n
         xk = xn
-    return E
+    return total
+
+
+@njit(cache=True, inline='always')
+def gather_cluster(st, prm, i, te):
+    """The colliding pair (i, next i) widened by every neighbour at the same
+    point that is running into it: (first, last, c_first, c_last, xc), the
+    frame offsets of first and last relative to i, and the collision point xc
+    in i's frame (x(k) = X[k] + S[k] te + c_k)."""
+    X, S = st.F[F_X], st.F[F_S]
+    KIND, PREV, NEXT = st.I[I_KIND], st.I[I_PREV], st.I[I_NEXT]
+    j = NEXT[i]
+    xi = X[i] + S[i] * te
+    xj = X[j] + S[j] * te + next_offset(st, prm, i)
+    xc = 0.5 * (xi + xj)
+    tol = 1e-12 * (abs(prm.b - prm.a) + abs(xc))
+    first = i
+    last = j
+    c_first = 0.0
+    c_last = next_offset(st, prm, i)
+    while True:
+        p = PREV[first]
+        if p < 0 or p == last or not charlike(KIND[p]):
+            break
+        cp = c_first + prev_offset(st, prm, first)
+        xp = X[p] + S[p] * te + cp
+        if abs(xp - xc) <= tol and S[p] >= S[first]:
+            first = p
+            c_first = cp
+        else:
+            break
+    while True:
+        n = NEXT[last]
+        if n < 0 or n == first or not charlike(KIND[n]):
+            break
+        cn = c_last + next_offset(st, prm, last)
+        xn = X[n] + S[n] * te + cn
+        if abs(xn - xc) <= tol and S[n] <= S[last]:
+            last = n
+            c_last = cn
+        else:
+            break
+    return first, last, c_first, c_last, xc
 
 
 @njit(cache=True)
@@ -147,53 +149,12 @@ def do_merge(st, prm, infl, i, te):
     leaves the stencil, the stencil is widened by one neighbour and the merge
     repeated. At an open end of the list the outer value is kept and the
     position carries the balance. Returns a failure code (0 = fine)."""
-    X = st[0][0]
-    U = st[0][1]
-    S = st[0][2]
-    KIND = st[1][0]
-    PREV = st[1][1]
-    NEXT = st[1][2]
-    meta = st[3]
-    kind = prm[0]
-    fa = prm[1]
-    periodic = prm[2]
+    X, U, S = st.F[F_X], st.F[F_U], st.F[F_S]
+    KIND, PREV, NEXT, VER = st.I[I_KIND], st.I[I_PREV], st.I[I_NEXT], st.I[I_VER]
+    meta = st.meta
+    kind, fa, periodic = prm.flux_kind, prm.flux_a, prm.periodic
     head = meta[M_HEAD]
-    j = NEXT[i]
-    # positions in i's frame: x(k) = X[k] + S[k] te + c_k
-    xi = X[i] + S[i] * te
-    xj = X[j] + S[j] * te + next_offset(st, prm, i)
-    xc = 0.5 * (xi + xj)
-    tol = 1e-12 * (abs(prm[5] - prm[4]) + abs(xc))
-    first = i
-    last = j
-    c_first = 0.0
-    c_last = next_offset(st, prm, i)
-    ncl = 2
-    # gather the cluster: neighbours at the same point, running into it
-    while True:
-        p = PREV[first]
-        if p < 0 or p == last or not charlike(KIND[p]):
-            break
-        cp = c_first + prev_offset(st, prm, first)
-        xp = X[p] + S[p] * te + cp
-        if abs(xp - xc) <= tol and S[p] >= S[first]:
-            first = p
-            c_first = cp
-            ncl += 1
-        else:
-            break
-    while True:
-        n = NEXT[last]
-        if n < 0 or n == first or not charlike(KIND[n]):
-            break
-        cn = c_last + next_offset(st, prm, last)
-        xn = X[n] + S[n] * te + cn
-        if abs(xn - xc) <= tol and S[n] <= S[last]:
-            last = n
-            c_last = cn
-            ncl += 1
-        else:
-            break
+    first, last, c_first, c_last, xc = gather_cluster(st, prm, i, te)
     special = False
     w = 0.0
     xm = xc
@@ -231,7 +192,7 @@ def do_merge(st, prm, infl, i, te):
             # position carries the balance (xm - xf) w + (xR - xm) a(w, uR) = A
             cR = c_last + next_offset(st, prm, last)
             xR = X[R] + S[R] * te + cR
-            Aarea = stencil_area(st, prm, first, R, te)
+            Aarea = stencil_integral(st, prm, first, R, te, False)
             w = U[first]
             a1 = area_coef(kind, fa, w, U[R])
             xm = xc if w == a1 else (Aarea - (xR - xf) * a1) / (w - a1) + xf
@@ -246,7 +207,7 @@ def do_merge(st, prm, infl, i, te):
         if R < 0:
             cL = c_first + prev_offset(st, prm, first)
             xL = X[L] + S[L] * te + cL
-            Aarea = stencil_area(st, prm, L, last, te)
+            Aarea = stencil_integral(st, prm, L, last, te, False)
             w = U[last]
             a1 = area_coef(kind, fa, U[L], w)
             xm = xc if w == a1 else xL + (Aarea - (xl - xL) * w) / (a1 - w)
@@ -262,7 +223,7 @@ def do_merge(st, prm, infl, i, te):
         cR = c_last + next_offset(st, prm, last)
         xL = X[L] + S[L] * te + cL
         xR = X[R] + S[R] * te + cR
-        Aarea = stencil_area(st, prm, L, R, te)
+        Aarea = stencil_integral(st, prm, L, R, te, False)
         uL = U[L]
         uR = U[R]
         lo = min(vmin, min(uL, uR))
@@ -292,7 +253,7 @@ def do_merge(st, prm, infl, i, te):
             done = True
             break
         xm = min(max(xc, xL), xR)
-        E_before = stencil_entropy(st, prm, L, R, te)
+        E_before = stencil_integral(st, prm, L, R, te, True)
         check_entropy = True
         w, ok = merge_value(kind, fa, xL, uL, xm, xR, uR, Aarea, vmin, vmax)
         if not ok:
@@ -321,7 +282,7 @@ def do_merge(st, prm, infl, i, te):
         Q0 = R if R >= 0 else last
         xP0 = X[P0] + S[P0] * te
         xQ0 = X[Q0] + S[Q0] * te
-        across = L < 0 or R < 0 or xP0 < prm[4] or xQ0 > prm[5] or min(xm, xc) < prm[4] or max(xm, xc) > prm[5]
+        across = L < 0 or R < 0 or xP0 < prm.a or xQ0 > prm.b or min(xm, xc) < prm.a or max(xm, xc) > prm.b
         if across:
             area_before = window_area(st, prm, P0, Q0, te)
     head_in = False
@@ -340,17 +301,12 @@ def do_merge(st, prm, infl, i, te):
     if periodic and meta[M_COUNT] - cnt + 1 < 2:
         return FAIL_FEW
     m = first
-    st[1][3][m] += 1
+    VER[m] += 1
     KIND[m] = INFL_SHOCK if special else MERGED
     U[m] = w
     S[m] = df(kind, fa, w)
     X[m] = (xm - c_first) - S[m] * te
-    PREV[m] = L
-    NEXT[m] = R
-    if L >= 0:
-        NEXT[L] = m
-    if R >= 0:
-        PREV[R] = m
+    link_between(PREV, NEXT, m, L, R)
     if head_in:
         if periodic and first != head:
             meta[M_HEAD] = R
@@ -361,7 +317,7 @@ def do_merge(st, prm, infl, i, te):
     if across:
         d_area = window_area(st, prm, L if L >= 0 else m, R if R >= 0 else m, te) - area_before
         if d_area != 0.0:
-            add_inflow(st[4], d_area)
+            add_inflow(st.fmeta, d_area)
             meta[M_BOUNDARY_MERGES] += 1
     meta[M_COUNT] -= cnt - 1
     meta[M_MERGES] += 1
@@ -385,112 +341,3 @@ def do_merge(st, prm, infl, i, te):
         schedule(st, prm, L, te)
     schedule(st, prm, m, te)
     return 0
-
-
-@njit(cache=True)
-def do_insert(st, prm, i, te):
-    """A particle at the midpoint of the gap (i, next i) on the interpolant:
-    f'(u_m) = (f'(u_i) + f'(u_j))/2 puts it exactly on the similarity profile,
-    whose two halves are then the old profile, so the area balance (15) holds."""
-    X = st[0][0]
-    U = st[0][1]
-    S = st[0][2]
-    KIND = st[1][0]
-    PREV = st[1][1]
-    NEXT = st[1][2]
-    meta = st[3]
-    j = NEXT[i]
-    xi = X[i] + S[i] * te
-    xj = X[j] + S[j] * te + (prm[3] if (prm[2] and j == meta[M_HEAD]) else 0.0)
-    m = new_slot(st)
-    sm = 0.5 * (S[i] + S[j])
-    U[m] = inv_df(prm[0], prm[1], sm, U[i], U[j])
-    S[m] = sm
-    X[m] = 0.5 * (xi + xj) - sm * te
-    KIND[m] = CHAR
-    PREV[m] = i
-    NEXT[m] = j
-    NEXT[i] = m
-    PREV[j] = m
-    if not prm[2] and meta[M_TAIL] == i:
-        meta[M_TAIL] = m
-    meta[M_COUNT] += 1
-    meta[M_INSERTS] += 1
-    schedule(st, prm, i, te)
-    schedule(st, prm, m, te)
-
-
-@njit(cache=True)
-def run_events(st, prm, infl, t_stop):
-    """Process the events in time order up to t_stop (<= t_end).
-
-    Returns RUN_DONE, RUN_SPACE (grow the arrays and call again: nothing was
-    half done) or RUN_FAIL (meta[M_FAIL] says what, fmeta[FM_FAILT] when)."""
-    H = st[2]
-    meta = st[3]
-    fmeta = st[4]
-    KIND = st[1][0]
-    VER = st[1][3]
-    NEXT = st[1][2]
-    cap = st[0][0].shape[0]
-    hcap = H.shape[0]
-    periodic = prm[2]
-    track = prm[7]
-    while True:
-        if meta[HSIZE] > 4 * (meta[M_COUNT] + 64) and meta[HSIZE] > 1024:
-            heap_compact(H, meta, VER, KIND)
-        if meta[HSIZE] + 64 > hcap or meta[M_FREE] + (cap - meta[M_USED]) < 64:
-            return RUN_SPACE
-        if meta[HSIZE] == 0:
-            break
-        te = H[0, 0]
-        if te > t_stop:
-            break
-        i = int(H[0, 1])
-        v = int(H[0, 2])
-        ty = int(H[0, 3])
-        heap_pop(H, meta)
-        if KIND[i] < 0 or VER[i] != v or KIND[i] == VIRTUAL:
-            continue
-        j = NEXT[i]
-        if j < 0:
-            continue
-        if not periodic:
-            boundary_flux(st, prm, fmeta[FM_TB], te)
-            if KIND[i] < 0 or VER[i] != v:
-                continue  # dropped at the boundary
-            j = NEXT[i]
-            if j < 0:
-                continue
-        fmeta[FM_T] = te
-        meta[M_EVENTS] += 1
-        code = 0
-        if ty == EV_COLLIDE:
-            if track:
-                create_shock(st, prm, i, te)
-            else:
-                code = do_merge(st, prm, infl, i, te)
-        elif ty == EV_INSERT:
-            do_insert(st, prm, i, te)
-        elif ty == EV_MEET:
-            ki = charlike(KIND[i])
-            kj = charlike(KIND[j])
-            if ki and not kj:
-                code = absorb_left(st, prm, i, j, te)
-            elif kj and not ki:
-                code = absorb_right(st, prm, i, j, te)
-            elif not ki and not kj:
-                code = merge_shocks(st, prm, i, j, te)
-            else:
-                schedule(st, prm, i, te)
-        else:
-            meta[M_RECHECK] += 1
-            schedule(st, prm, i, te)
-        if code != 0:
-            meta[M_FAIL] = code
-            fmeta[FM_FAILT] = te
-            return RUN_FAIL
-    if not periodic:
-        boundary_flux(st, prm, fmeta[FM_TB], t_stop)
-    fmeta[FM_T] = t_stop
-    return RUN_DONE
