@@ -30,7 +30,7 @@ import pmbench
 from benchkit import fastest_seconds, skip_unless_benchmarking
 from pmbench_plugins.conservative_particles.events import run_events
 from pmbench_plugins.conservative_particles.initial import initial_particles
-from pmbench_plugins.conservative_particles.layout import M_EVENTS, RUN_DONE, Params
+from pmbench_plugins.conservative_particles.layout import M_EVENTS, RUN_DONE, ST_META, make_params
 from pmbench_plugins.conservative_particles.schedule import schedule_all
 from pmbench_plugins.conservative_particles.state import build_state
 
@@ -100,8 +100,8 @@ def test_event_batch_large_n(benchmark):
     flux = case.flux
     x, u, kinds, h = initial_particles(case, n, np.empty(0))
     t_stop = case.run.t_end / 2
-    prm = Params(flux_kind=int(flux.kind), flux_a=float(flux.a), periodic=True, length=1.0, a=0.0, b=1.0,
-                 d_max=4.0 / 3.0 * h, track=False, t_end=case.run.t_end)
+    prm = make_params(flux_kind=flux.kind, flux_a=flux.a, periodic=True, length=1.0, a=0.0, b=1.0, d_max=4.0 / 3.0 * h,
+                      track=False, t_end=case.run.t_end)
     infl = np.empty(0)
     done = {}
 
@@ -113,7 +113,7 @@ def test_event_batch_large_n(benchmark):
     def batch(st):
         t0 = time.perf_counter()
         code = run_events(st, prm, infl, t_stop)
-        done.update(code=code, events=int(st.meta[M_EVENTS]), seconds=time.perf_counter() - t0)
+        done.update(code=code, events=int(st[ST_META][M_EVENTS]), seconds=time.perf_counter() - t0)
 
     benchmark.pedantic(batch, setup=setup, rounds=3, iterations=1, warmup_rounds=1)
     assert done["code"] == RUN_DONE

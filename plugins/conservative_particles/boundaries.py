@@ -12,8 +12,8 @@ from pmbench.models.fluxes import f
 
 from .area import area_coef, g_of, partial_between
 from .chain import add_inflow, charlike, free_slot, left_char, right_char, unlink
-from .layout import (F_S, F_U, F_X, FM_TB, I_KIND, I_NEXT, I_PREV, I_QL, I_QR, INF, M_COUNT, M_DROPPED, M_HEAD,
-                     M_TAIL)
+from .layout import (FM_TB, F_S, F_U, F_X, INF, I_KIND, I_NEXT, I_PREV, I_QL, I_QR, M_COUNT, M_DROPPED, M_HEAD, M_TAIL,
+                     P_A, P_B, P_FLUX_A, P_FLUX_KIND, ST_F, ST_FMETA, ST_I, ST_META)
 from .schedule import schedule
 from .shocks import elem_x, recommit_shock, shock_phi_at, shock_target, shock_x
 
@@ -23,11 +23,11 @@ def cross_time(st, prm, e, xb, t0, t1):
     """First time in (t0, t1) at which element e reaches xb (inf if none):
     linear for a characteristic; for a tracked shock a sign change of
     X(t) - xb over [t0, t1], refined by the Illinois method."""
-    if charlike(st.I[I_KIND][e]):
-        s = st.F[F_S][e]
+    if charlike(st[ST_I][I_KIND][e]):
+        s = st[ST_F][F_S][e]
         if s == 0.0:
             return INF
-        tc = (xb - st.F[F_X][e]) / s
+        tc = (xb - st[ST_F][F_X][e]) / s
         return tc if t0 < tc < t1 else INF
     ha = elem_x(st, prm, e, t0) - xb
     hb = elem_x(st, prm, e, t1) - xb
@@ -78,8 +78,8 @@ def drop_end(st, prm, side, t):
     outside the domain). A tracked shock that becomes the end, or whose anchor
     was the dropped element, keeps its area relation (PHI carried over as in
     an absorption); a dropped shock frees its virtual particles."""
-    KIND, PREV, NEXT = st.I[I_KIND], st.I[I_PREV], st.I[I_NEXT]
-    meta = st.meta
+    KIND, PREV, NEXT = st[ST_I][I_KIND], st[ST_I][I_PREV], st[ST_I][I_NEXT]
+    meta = st[ST_META]
     e = meta[M_HEAD] if side == 0 else meta[M_TAIL]
     n = NEXT[e] if side == 0 else PREV[e]
     shock_n = not charlike(KIND[n])
@@ -94,8 +94,8 @@ def drop_end(st, prm, side, t):
     if shock_n:
         recommit_shock(st, prm, n, Xn, t, tg + shock_phi_at(st, prm, n, Xn, t) - phi_old)
     if not charlike(KIND[e]):
-        free_slot(st, st.I[I_QL][e])
-        free_slot(st, st.I[I_QR][e])
+        free_slot(st, st[ST_I][I_QL][e])
+        free_slot(st, st[ST_I][I_QR][e])
     free_slot(st, e)
     meta[M_DROPPED] += 1
     schedule(st, prm, n, t)
@@ -112,14 +112,14 @@ def boundary_flux(st, prm, t0, t1):
     the characteristics A and B, d/dt int_{x_A(t)}^{a} u dx = -f(u(a,t)) - g(u_A),
     so int f(u(a,t)) dt = -[int_{x_A}^{a} u dx] - g(u_A)(t1 - t0); beyond the
     list the state is constant. The interval is split where an element crosses."""
-    X, U, S = st.F[F_X], st.F[F_U], st.F[F_S]
-    PREV, NEXT = st.I[I_PREV], st.I[I_NEXT]
-    meta, fmeta = st.meta, st.fmeta
-    kind, fa = prm.flux_kind, prm.flux_a
+    X, U, S = st[ST_F][F_X], st[ST_F][F_U], st[ST_F][F_S]
+    PREV, NEXT = st[ST_I][I_PREV], st[ST_I][I_NEXT]
+    meta, fmeta = st[ST_META], st[ST_FMETA]
+    kind, fa = prm[P_FLUX_KIND], prm[P_FLUX_A]
     if t1 <= t0:
         return
     for side in range(2):
-        xb = prm.a if side == 0 else prm.b
+        xb = prm[P_A] if side == 0 else prm[P_B]
         sign = 1.0 if side == 0 else -1.0
         tc = t0
         for guard in range(1000000):
@@ -169,10 +169,10 @@ def boundary_flux(st, prm, t0, t1):
 def window_area(st, prm, P, Q, t):
     """int over [a, b] of the characteristic list from P to Q (list order,
     open domain), with the constant states beyond the list if P or Q is an end."""
-    X, U, S = st.F[F_X], st.F[F_U], st.F[F_S]
-    PREV, NEXT = st.I[I_PREV], st.I[I_NEXT]
-    a, b = prm.a, prm.b
-    kind, fa = prm.flux_kind, prm.flux_a
+    X, U, S = st[ST_F][F_X], st[ST_F][F_U], st[ST_F][F_S]
+    PREV, NEXT = st[ST_I][I_PREV], st[ST_I][I_NEXT]
+    a, b = prm[P_A], prm[P_B]
+    kind, fa = prm[P_FLUX_KIND], prm[P_FLUX_A]
     total = 0.0
     xk = X[P] + S[P] * t
     if PREV[P] < 0 and xk > a:

@@ -1,14 +1,21 @@
 """The list of elements and its bookkeeping: slots, links, neighbours,
 frames of a periodic list, and the compensated inflow sum, over the state of
 :mod:`.layout`. The small helpers are inlined (``inline='always'``): a numba
-call that passes the state tuple costs ~100 ns, more than what they do."""
+call that passes the state tuple costs ~100 ns, more than what they do.
+
+A row of the state (``st[ST_I][I_NEXT]``) is a view, and a view held in a local
+across a call to another kernel keeps an atomic reference count raised; used
+at once it costs nothing (numba drops the pair). So a kernel names the rows it
+works on at its top, and a small, hot one that calls others (``schedule``,
+``new_slot``, the shock events) reads the rarely used rows in place."""
 
 from __future__ import annotations
 
 from numba import njit
 
-from .layout import (CHAR, DEAD, F_S, F_X, FM_INFLOW, FM_INFLOW_C, I_FREE, I_KIND, I_NEXT, I_PREV, I_QL, I_QR,
-                     I_VER, INFL, INFL_SHOCK, M_COUNT, M_FREE, M_HEAD, M_TAIL, M_USED, MERGED)
+from .layout import (CHAR, DEAD, FM_INFLOW, FM_INFLOW_C, F_S, F_X, INFL, INFL_SHOCK, I_FREE, I_KIND, I_NEXT, I_PREV,
+                     I_QL, I_QR, I_VER, MERGED, M_COUNT, M_FREE, M_HEAD, M_TAIL, M_USED, P_LENGTH, P_PERIODIC, ST_F,
+                     ST_I, ST_META)
 
 
 @njit(cache=True, inline='always')
@@ -20,8 +27,8 @@ def charlike(k):
 @njit(cache=True, inline='always')
 def new_slot(st):
     """A free slot (from the free stack, else the next unused one), a CHAR with no links."""
-    KIND, PREV, NEXT, QL, QR, FREE = st.I[I_KIND], st.I[I_PREV], st.I[I_NEXT], st.I[I_QL], st.I[I_QR], st.I[I_FREE]
-    meta = st.meta
+    KIND, FREE = st[ST_I][I_KIND], st[ST_I][I_FREE]
+    meta = st[ST_META]
     if meta[M_FREE] > 0:
         meta[M_FREE] -= 1
         i = FREE[meta[M_FREE]]
@@ -29,18 +36,18 @@ def new_slot(st):
         i = meta[M_USED]
         meta[M_USED] += 1
     KIND[i] = CHAR
-    QL[i] = -1
-    QR[i] = -1
-    PREV[i] = -1
-    NEXT[i] = -1
+    st[ST_I][I_QL][i] = -1
+    st[ST_I][I_QR][i] = -1
+    st[ST_I][I_PREV][i] = -1
+    st[ST_I][I_NEXT][i] = -1
     return i
 
 
 @njit(cache=True, inline='always')
 def free_slot(st, i):
     """Slot i back on the free stack (its pending events become stale)."""
-    KIND, VER, FREE = st.I[I_KIND], st.I[I_VER], st.I[I_FREE]
-    meta = st.meta
+    KIND, VER, FREE = st[ST_I][I_KIND], st[ST_I][I_VER], st[ST_I][I_FREE]
+    meta = st[ST_META]
     KIND[i] = DEAD
     VER[i] += 1
     FREE[meta[M_FREE]] = i
@@ -50,35 +57,35 @@ def free_slot(st, i):
 @njit(cache=True, inline='always')
 def next_offset(st, prm, i):
     """+L when the successor of i is the head of a periodic list (the wrap pair)."""
-    if prm.periodic and st.I[I_NEXT][i] == st.meta[M_HEAD]:
-        return prm.length
+    if prm[P_PERIODIC] and st[ST_I][I_NEXT][i] == st[ST_META][M_HEAD]:
+        return prm[P_LENGTH]
     return 0.0
 
 
 @njit(cache=True, inline='always')
 def prev_offset(st, prm, i):
     """-L when i is the head of a periodic list (its predecessor lies one period on)."""
-    if prm.periodic and i == st.meta[M_HEAD]:
-        return -prm.length
+    if prm[P_PERIODIC] and i == st[ST_META][M_HEAD]:
+        return -prm[P_LENGTH]
     return 0.0
 
 
 @njit(cache=True, inline='always')
 def cpos(st, c, t):
     """Position of a characteristic (list or virtual) particle at time t."""
-    return st.F[F_X][c] + st.F[F_S][c] * t
+    return st[ST_F][F_X][c] + st[ST_F][F_S][c] * t
 
 
 @njit(cache=True, inline='always')
 def right_char(st, e):
     """The characteristic particle that defines the interpolant right of element e."""
-    return e if charlike(st.I[I_KIND][e]) else st.I[I_QR][e]
+    return e if charlike(st[ST_I][I_KIND][e]) else st[ST_I][I_QR][e]
 
 
 @njit(cache=True, inline='always')
 def left_char(st, e):
     """The characteristic particle that defines the interpolant left of element e."""
-    return e if charlike(st.I[I_KIND][e]) else st.I[I_QL][e]
+    return e if charlike(st[ST_I][I_KIND][e]) else st[ST_I][I_QL][e]
 
 
 @njit(cache=True, inline='always')
@@ -112,8 +119,8 @@ def link_between(PREV, NEXT, m, p, n):
 @njit(cache=True)
 def unlink(st, prm, e):
     """Remove e from the list (not freed)."""
-    PREV, NEXT = st.I[I_PREV], st.I[I_NEXT]
-    meta = st.meta
+    PREV, NEXT = st[ST_I][I_PREV], st[ST_I][I_NEXT]
+    meta = st[ST_META]
     p = PREV[e]
     n = NEXT[e]
     if p >= 0:

@@ -37,7 +37,8 @@ from .chain import charlike
 from .heap import heap_compact, heap_pop
 from .insert import do_insert
 from .layout import (EV_COLLIDE, EV_INSERT, EV_MEET, FM_FAILT, FM_T, FM_TB, I_KIND, I_NEXT, I_VER, M_COUNT, M_EVENTS,
-                     M_FAIL, M_FREE, M_HSIZE, M_RECHECK, M_USED, RUN_DONE, RUN_FAIL, RUN_SPACE, VIRTUAL)
+                     M_FAIL, M_FREE, M_HSIZE, M_RECHECK, M_USED, P_PERIODIC, P_TRACK, RUN_DONE, RUN_FAIL, RUN_SPACE,
+                     ST_F, ST_FMETA, ST_HEAP, ST_I, ST_META, VIRTUAL)
 from .merge import do_merge
 from .schedule import schedule
 from .track_events import absorb, create_shock, merge_shocks
@@ -49,12 +50,12 @@ def run_events(st, prm, infl, t_stop):
 
     Returns RUN_DONE, RUN_SPACE (grow the arrays and call again: nothing was
     half done) or RUN_FAIL (meta[M_FAIL] says what, fmeta[FM_FAILT] when)."""
-    H, meta, fmeta = st.heap, st.meta, st.fmeta
-    KIND, NEXT, VER = st.I[I_KIND], st.I[I_NEXT], st.I[I_VER]
-    cap = st.F.shape[1]
+    H, meta, fmeta = st[ST_HEAP], st[ST_META], st[ST_FMETA]
+    KIND, NEXT, VER = st[ST_I][I_KIND], st[ST_I][I_NEXT], st[ST_I][I_VER]
+    cap = st[ST_F].shape[1]
     hcap = H.shape[0]
-    periodic = prm.periodic
-    track = prm.track
+    periodic = prm[P_PERIODIC]
+    track = prm[P_TRACK]
     while True:
         if meta[M_HSIZE] > 4 * (meta[M_COUNT] + 64) and meta[M_HSIZE] > 1024:
             heap_compact(H, meta, VER, KIND)

@@ -17,24 +17,6 @@ from numba import njit
 from .layout import M_HSIZE
 
 
-@njit(cache=True, inline='always')
-def _set(H, k, t, i, v, ty):
-    """Entry k := (t, i, v, ty)."""
-    H[k, 0] = t
-    H[k, 1] = i
-    H[k, 2] = v
-    H[k, 3] = ty
-
-
-@njit(cache=True, inline='always')
-def _copy(H, dst, src):
-    """Entry dst := entry src."""
-    H[dst, 0] = H[src, 0]
-    H[dst, 1] = H[src, 1]
-    H[dst, 2] = H[src, 2]
-    H[dst, 3] = H[src, 3]
-
-
 @njit(cache=True)
 def heap_push(H, meta, t, i, v, ty):
     """Insert (t, i, v, ty) and sift up."""
@@ -44,9 +26,15 @@ def heap_push(H, meta, t, i, v, ty):
         p = (k - 1) >> 2
         if H[p, 0] <= t:
             break
-        _copy(H, k, p)
+        H[k, 0] = H[p, 0]
+        H[k, 1] = H[p, 1]
+        H[k, 2] = H[p, 2]
+        H[k, 3] = H[p, 3]
         k = p
-    _set(H, k, t, i, v, ty)
+    H[k, 0] = t
+    H[k, 1] = i
+    H[k, 2] = v
+    H[k, 3] = ty
 
 
 @njit(cache=True)
@@ -64,9 +52,15 @@ def _sift_down(H, n, k, t, i, v, ty):
                 best = d
         if bt >= t:
             break
-        _copy(H, k, best)
+        H[k, 0] = H[best, 0]
+        H[k, 1] = H[best, 1]
+        H[k, 2] = H[best, 2]
+        H[k, 3] = H[best, 3]
         k = best
-    _set(H, k, t, i, v, ty)
+    H[k, 0] = t
+    H[k, 1] = i
+    H[k, 2] = v
+    H[k, 3] = ty
 
 
 @njit(cache=True)
@@ -87,7 +81,10 @@ def heap_compact(H, meta, VER, KIND):
     for k in range(n):
         i = int(H[k, 1])
         if KIND[i] >= 0 and VER[i] == int(H[k, 2]):
-            _copy(H, m, k)
+            H[m, 0] = H[k, 0]
+            H[m, 1] = H[k, 1]
+            H[m, 2] = H[k, 2]
+            H[m, 3] = H[k, 3]
             m += 1
     meta[M_HSIZE] = m
     for s in range((m - 2) >> 2, -1, -1):

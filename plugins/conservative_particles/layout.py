@@ -1,65 +1,67 @@
-"""The state of the event-driven particle method as the numba kernels see it:
-two named tuples, and the names of their rows, slots and codes.
+"""The state of the event-driven particle method as the numba kernels see it,
+and the names of its blocks, rows, slots and codes.
 
-:class:`State` ``st`` holds the elements as a structure of arrays in a few
-blocks (a numba call that passes the state costs per array, so few arrays
-keep the calls cheap); a row is one field, a column one element slot:
+The state ``st`` is a tuple of five arrays: the elements as a structure of
+arrays in a few blocks (a numba call that passes the state costs per array,
+so few arrays keep the calls cheap); a row is one field, a column one element
+slot:
 
-* ``st.F`` float64 ``(F_ROWS, capacity)``: ``F_X``, ``F_U``, ``F_S`` -- a
+* ``st[ST_F]`` float64 ``(F_ROWS, capacity)``: ``F_X``, ``F_U``, ``F_S`` -- a
   characteristic particle moves on ``x(t) = X + S t`` with ``S = f'(U)``; a
   tracked shock is at ``X`` at time ``F_TS``, ``U`` the mean of its two states
   and ``S`` its Rankine-Hugoniot speed then; ``F_PHI`` and ``F_T0`` are the
   area constant Phi0 of a shock and the time t0 it holds at;
-* ``st.I`` int64 ``(I_ROWS, capacity)``: ``I_KIND`` (element kind, ``DEAD``
+* ``st[ST_I]`` int64 ``(I_ROWS, capacity)``: ``I_KIND`` (element kind, ``DEAD``
   for a free slot), ``I_PREV`` / ``I_NEXT`` (the doubly linked list, -1 beyond
   an open end), ``I_VER`` (version: a heap entry is valid while it is
   unchanged), ``I_QL`` / ``I_QR`` (a shock's virtual particles), ``I_FREE``
   (the stack of free slots, ``meta[M_FREE]`` deep);
-* ``st.heap`` float64 ``(2 capacity, 4)``: the event heap (:mod:`.heap`);
-* ``st.meta`` int64 ``(M_SIZE,)``: list ends and count, heap size, slots used,
+* ``st[ST_HEAP]`` float64 ``(2 capacity, 4)``: the event heap (:mod:`.heap`);
+* ``st[ST_META]`` int64 ``(M_SIZE,)``: list ends and count, heap size, slots used,
   event counters, the failure code;
-* ``st.fmeta`` float64 ``(FM_SIZE,)``: the time, the inflow through open ends
+* ``st[ST_FMETA]`` float64 ``(FM_SIZE,)``: the time, the inflow through open ends
   (a Kahan sum and its compensation), the time up to which the boundary flux
   is integrated, the failure time.
 
-:class:`Params` ``prm`` holds the run's constants.
+The run's constants are the tuple ``prm`` (:func:`make_params`, slots
+``P_*``).
+
+Plain tuples, not named ones: the event loop ran ~8 % slower with the state
+as a NamedTuple (its array fields are read with reference counting that a
+plain tuple's static index avoids), and numba's cache pickles a NamedTuple's
+class into its index: after a rename of the class every stale cache entry
+fails to load (``AttributeError``) instead of being recompiled.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 
+# blocks of the state tuple st
+ST_F, ST_I, ST_HEAP, ST_META, ST_FMETA = range(5)
 
-class State(NamedTuple):
-    F: np.ndarray
-    I: np.ndarray  # noqa: E741  (the integer block, as F is the float block)
-    heap: np.ndarray
-    meta: np.ndarray
-    fmeta: np.ndarray
-
-
-class Params(NamedTuple):
-    flux_kind: int  # the flux's code (pmbench.models.fluxes)
-    flux_a: float  # the flux's parameter
-    periodic: bool
-    length: float  # b - a
-    a: float
-    b: float
-    d_max: float  # a gap this wide gets a particle inserted
-    track: bool  # tracked shocks (choice A) instead of merges (choice B)
-    t_end: float
-
-
-# rows of State.F
+# rows of st[ST_F]
 F_X, F_U, F_S, F_PHI, F_T0, F_TS = range(6)
 F_ROWS = 6
-# rows of State.I
+# rows of st[ST_I]
 I_KIND, I_PREV, I_NEXT, I_VER, I_QL, I_QR, I_FREE = range(7)
 I_ROWS = 7
 
-# element kinds (State.I[I_KIND])
+# slots of the run's constants prm
+P_FLUX_KIND, P_FLUX_A, P_PERIODIC, P_LENGTH, P_A, P_B, P_D_MAX, P_TRACK, P_T_END = range(9)
+
+
+def make_params(*, flux_kind: int, flux_a: float, periodic: bool, length: float, a: float, b: float, d_max: float,
+                track: bool, t_end: float) -> tuple:
+    """The tuple prm: the flux's code (:mod:`pmbench.models.fluxes`) and
+    parameter, whether the domain [a, b] of that length is periodic, the gap
+    that gets a particle inserted, tracked shocks (choice A) or merges
+    (choice B), the final time."""
+    return (int(flux_kind), float(flux_a), bool(periodic), float(length), float(a), float(b), float(d_max),
+            bool(track), float(t_end))
+
+
+# element kinds (st[ST_I][I_KIND])
 DEAD = -1
 CHAR = 0
 MERGED = 1
@@ -74,7 +76,7 @@ EV_INSERT = 2
 EV_MEET = 3
 EV_RECHECK = 4
 
-# State.meta
+# st[ST_META]
 M_HEAD = 0
 M_TAIL = 1
 M_COUNT = 2
@@ -100,7 +102,7 @@ M_ENTROPY_VIOL = 21
 M_BOUNDARY_MERGES = 22
 M_SIZE = 24
 
-# State.fmeta
+# st[ST_FMETA]
 FM_T = 0
 FM_INFLOW = 1
 FM_TB = 2
@@ -108,7 +110,7 @@ FM_FAILT = 3
 FM_INFLOW_C = 5
 FM_SIZE = 8
 
-# failure codes (State.meta[M_FAIL])
+# failure codes (st[ST_META][M_FAIL])
 FAIL_ORDER = 1
 FAIL_FEW = 2
 FAIL_SPECIAL = 3

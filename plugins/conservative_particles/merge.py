@@ -20,9 +20,10 @@ from pmbench.models.fluxes import d2f, df
 from .area import area_coef, compatible, entropy_coef
 from .boundaries import window_area
 from .chain import add_inflow, charlike, free_slot, link_between, next_offset, prev_offset
-from .layout import (F_S, F_U, F_X, FAIL_FEW, FAIL_NAN, FAIL_ORDER, FAIL_SPECIAL, I_KIND, I_NEXT, I_PREV, I_VER, INF,
-                     INFL_SHOCK, M_BOUNDARY_MERGES, M_CLUSTER, M_COUNT, M_ENTROPY_VIOL, M_HEAD, M_MAXCLUSTER, M_MERGES,
-                     M_SPECIAL, M_TAIL, M_TVD_VIOL, MERGED)
+from .layout import (FAIL_FEW, FAIL_NAN, FAIL_ORDER, FAIL_SPECIAL, F_S, F_U, F_X, INF, INFL_SHOCK, I_KIND, I_NEXT,
+                     I_PREV, I_VER, MERGED, M_BOUNDARY_MERGES, M_CLUSTER, M_COUNT, M_ENTROPY_VIOL, M_HEAD,
+                     M_MAXCLUSTER, M_MERGES, M_SPECIAL, M_TAIL, M_TVD_VIOL, P_A, P_B, P_FLUX_A, P_FLUX_KIND, P_LENGTH,
+                     P_PERIODIC, ST_F, ST_FMETA, ST_I, ST_META)
 from .schedule import schedule
 
 
@@ -69,45 +70,84 @@ def merge_value(kind, fa, xL, uL, xc, xR, uR, A, wlo, whi):
     return w, True
 
 
+@njit(cache=True, inline='always')
+def _next_gap(X, S, NEXT, k, xk, head, Lp, t):
+    """(n, x_n): the successor of k in the list and its position at t in the
+    frame of xk (a step across the wrap of a periodic list adds Lp)."""
+    n = NEXT[k]
+    return n, X[n] + S[n] * t + (Lp if n == head else 0.0) + (xk - (X[k] + S[k] * t))
+
+
 @njit(cache=True)
-def stencil_integral(st, prm, L, R, t, entropy):
-    """int u_h dx (``entropy`` false) or int eta(u_h) dx, eta = u^2/2 (true),
-    over the interpolants from element L to element R (list order), in L's frame."""
-    X, U, S = st.F[F_X], st.F[F_U], st.F[F_S]
-    NEXT = st.I[I_NEXT]
-    kind, fa = prm.flux_kind, prm.flux_a
-    head = st.meta[M_HEAD]
-    Lp = prm.length if prm.periodic else 0.0
-    total = 0.0
+def stencil_area(st, prm, L, R, t):
+    """int u_h dx over the interpolants from element L to element R (list order), in L's frame."""
+    X, U, S = st[ST_F][F_X], st[ST_F][F_U], st[ST_F][F_S]
+    NEXT = st[ST_I][I_NEXT]
+    kind, fa = prm[P_FLUX_KIND], prm[P_FLUX_A]
+    head = st[ST_META][M_HEAD]
+    Lp = prm[P_LENGTH] if prm[P_PERIODIC] else 0.0
+    A = 0.0
     k = L
     xk = X[k] + S[k] * t
     while k != R:
-        n = NEXT[k]
-        xn = X[n] + S[n] * t + (Lp if n == head else 0.0) + (xk - (X[k] + S[k] * t))
-        c = entropy_coef(kind, fa, U[k], U[n]) if entropy else area_coef(kind, fa, U[k], U[n])
-        total += (xn - xk) * c
+        n, xn = _next_gap(X, S, NEXT, k, xk, head, Lp, t)
+        A += (xn - xk) * area_coef(kind, fa, U[k], U[n])
         k = n
         xk = xn
-    return total
+    return A
 
 
-@njit(cache=True, inline='always')
-def gather_cluster(st, prm, i, te):
-    """The colliding pair (i, next i) widened by every neighbour at the same
-    point that is running into it: (first, last, c_first, c_last, xc), the
-    frame offsets of first and last relative to i, and the collision point xc
-    in i's frame (x(k) = X[k] + S[k] te + c_k)."""
-    X, S = st.F[F_X], st.F[F_S]
-    KIND, PREV, NEXT = st.I[I_KIND], st.I[I_PREV], st.I[I_NEXT]
+@njit(cache=True)
+def stencil_entropy(st, prm, L, R, t):
+    """int eta(u_h) dx, eta = u^2/2, over the interpolants from L to R (L's frame)."""
+    X, U, S = st[ST_F][F_X], st[ST_F][F_U], st[ST_F][F_S]
+    NEXT = st[ST_I][I_NEXT]
+    kind, fa = prm[P_FLUX_KIND], prm[P_FLUX_A]
+    head = st[ST_META][M_HEAD]
+    Lp = prm[P_LENGTH] if prm[P_PERIODIC] else 0.0
+    E = 0.0
+    k = L
+    xk = X[k] + S[k] * t
+    while k != R:
+        n, xn = _next_gap(X, S, NEXT, k, xk, head, Lp, t)
+        E += (xn - xk) * entropy_coef(kind, fa, U[k], U[n])
+        k = n
+        xk = xn
+    return E
+
+
+@njit(cache=True)
+def do_merge(st, prm, infl, i, te):
+    """Merge the colliding pair (i, next i) together with every neighbour at the
+    same point that is running into it (several collisions at one time are
+    handled together): one particle at the collision point whose value solves
+    the area balance (16) over the stencil L..R, marked as a shock particle.
+    The root lies between the merged values (TVD); ``M_TVD_VIOL`` counts the
+    merges where round-off pushed it outside (the entropy check of the
+    two-particle merge: the merged value is between u_3 and u_2).
+
+    Non-convex flux (Sec. 6): when the stencil's values straddle an inflection
+    value u*, the merged particle is an inflection particle (value u*) placed
+    where the area balance holds (linear in its position); if that position
+    leaves the stencil, the stencil is widened by one neighbour and the merge
+    repeated. At an open end of the list the outer value is kept and the
+    position carries the balance. Returns a failure code (0 = fine)."""
+    X, U, S = st[ST_F][F_X], st[ST_F][F_U], st[ST_F][F_S]
+    KIND, PREV, NEXT = st[ST_I][I_KIND], st[ST_I][I_PREV], st[ST_I][I_NEXT]
+    meta = st[ST_META]
+    kind, fa, periodic = prm[P_FLUX_KIND], prm[P_FLUX_A], prm[P_PERIODIC]
+    head = meta[M_HEAD]
     j = NEXT[i]
+    # positions in i's frame: x(k) = X[k] + S[k] te + c_k
     xi = X[i] + S[i] * te
     xj = X[j] + S[j] * te + next_offset(st, prm, i)
     xc = 0.5 * (xi + xj)
-    tol = 1e-12 * (abs(prm.b - prm.a) + abs(xc))
+    tol = 1e-12 * (abs(prm[P_B] - prm[P_A]) + abs(xc))
     first = i
     last = j
     c_first = 0.0
     c_last = next_offset(st, prm, i)
+    # gather the cluster: neighbours at the same point, running into it
     while True:
         p = PREV[first]
         if p < 0 or p == last or not charlike(KIND[p]):
@@ -130,31 +170,6 @@ def gather_cluster(st, prm, i, te):
             c_last = cn
         else:
             break
-    return first, last, c_first, c_last, xc
-
-
-@njit(cache=True)
-def do_merge(st, prm, infl, i, te):
-    """Merge the colliding pair (i, next i) together with every neighbour at the
-    same point that is running into it (several collisions at one time are
-    handled together): one particle at the collision point whose value solves
-    the area balance (16) over the stencil L..R, marked as a shock particle.
-    The root lies between the merged values (TVD); ``M_TVD_VIOL`` counts the
-    merges where round-off pushed it outside (the entropy check of the
-    two-particle merge: the merged value is between u_3 and u_2).
-
-    Non-convex flux (Sec. 6): when the stencil's values straddle an inflection
-    value u*, the merged particle is an inflection particle (value u*) placed
-    where the area balance holds (linear in its position); if that position
-    leaves the stencil, the stencil is widened by one neighbour and the merge
-    repeated. At an open end of the list the outer value is kept and the
-    position carries the balance. Returns a failure code (0 = fine)."""
-    X, U, S = st.F[F_X], st.F[F_U], st.F[F_S]
-    KIND, PREV, NEXT, VER = st.I[I_KIND], st.I[I_PREV], st.I[I_NEXT], st.I[I_VER]
-    meta = st.meta
-    kind, fa, periodic = prm.flux_kind, prm.flux_a, prm.periodic
-    head = meta[M_HEAD]
-    first, last, c_first, c_last, xc = gather_cluster(st, prm, i, te)
     special = False
     w = 0.0
     xm = xc
@@ -192,7 +207,7 @@ def do_merge(st, prm, infl, i, te):
             # position carries the balance (xm - xf) w + (xR - xm) a(w, uR) = A
             cR = c_last + next_offset(st, prm, last)
             xR = X[R] + S[R] * te + cR
-            Aarea = stencil_integral(st, prm, first, R, te, False)
+            Aarea = stencil_area(st, prm, first, R, te)
             w = U[first]
             a1 = area_coef(kind, fa, w, U[R])
             xm = xc if w == a1 else (Aarea - (xR - xf) * a1) / (w - a1) + xf
@@ -207,7 +222,7 @@ def do_merge(st, prm, infl, i, te):
         if R < 0:
             cL = c_first + prev_offset(st, prm, first)
             xL = X[L] + S[L] * te + cL
-            Aarea = stencil_integral(st, prm, L, last, te, False)
+            Aarea = stencil_area(st, prm, L, last, te)
             w = U[last]
             a1 = area_coef(kind, fa, U[L], w)
             xm = xc if w == a1 else xL + (Aarea - (xl - xL) * w) / (a1 - w)
@@ -223,7 +238,7 @@ def do_merge(st, prm, infl, i, te):
         cR = c_last + next_offset(st, prm, last)
         xL = X[L] + S[L] * te + cL
         xR = X[R] + S[R] * te + cR
-        Aarea = stencil_integral(st, prm, L, R, te, False)
+        Aarea = stencil_area(st, prm, L, R, te)
         uL = U[L]
         uR = U[R]
         lo = min(vmin, min(uL, uR))
@@ -253,7 +268,7 @@ def do_merge(st, prm, infl, i, te):
             done = True
             break
         xm = min(max(xc, xL), xR)
-        E_before = stencil_integral(st, prm, L, R, te, True)
+        E_before = stencil_entropy(st, prm, L, R, te)
         check_entropy = True
         w, ok = merge_value(kind, fa, xL, uL, xm, xR, uR, Aarea, vmin, vmax)
         if not ok:
@@ -282,7 +297,7 @@ def do_merge(st, prm, infl, i, te):
         Q0 = R if R >= 0 else last
         xP0 = X[P0] + S[P0] * te
         xQ0 = X[Q0] + S[Q0] * te
-        across = L < 0 or R < 0 or xP0 < prm.a or xQ0 > prm.b or min(xm, xc) < prm.a or max(xm, xc) > prm.b
+        across = L < 0 or R < 0 or xP0 < prm[P_A] or xQ0 > prm[P_B] or min(xm, xc) < prm[P_A] or max(xm, xc) > prm[P_B]
         if across:
             area_before = window_area(st, prm, P0, Q0, te)
     head_in = False
@@ -301,7 +316,7 @@ def do_merge(st, prm, infl, i, te):
     if periodic and meta[M_COUNT] - cnt + 1 < 2:
         return FAIL_FEW
     m = first
-    VER[m] += 1
+    st[ST_I][I_VER][m] += 1
     KIND[m] = INFL_SHOCK if special else MERGED
     U[m] = w
     S[m] = df(kind, fa, w)
@@ -317,7 +332,7 @@ def do_merge(st, prm, infl, i, te):
     if across:
         d_area = window_area(st, prm, L if L >= 0 else m, R if R >= 0 else m, te) - area_before
         if d_area != 0.0:
-            add_inflow(st.fmeta, d_area)
+            add_inflow(st[ST_FMETA], d_area)
             meta[M_BOUNDARY_MERGES] += 1
     meta[M_COUNT] -= cnt - 1
     meta[M_MERGES] += 1

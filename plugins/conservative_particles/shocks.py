@@ -20,7 +20,8 @@ from pmbench.models.fluxes import df, f
 
 from .area import area_coef, g_of, interp_value
 from .chain import charlike, cpos, left_char, next_offset, prev_offset, right_char
-from .layout import EV_MEET, EV_RECHECK, F_PHI, F_S, F_T0, F_TS, F_U, F_X, I_KIND, I_NEXT, I_PREV, I_QL, I_QR, INF
+from .layout import (EV_MEET, EV_RECHECK, F_PHI, F_S, F_T0, F_TS, F_U, F_X, INF, I_KIND, I_NEXT, I_PREV, I_QL, I_QR,
+                     P_D_MAX, P_FLUX_A, P_FLUX_KIND, ST_F, ST_I)
 
 
 @njit(cache=True)
@@ -30,9 +31,9 @@ def shock_anchors(st, prm, sid, t):
     The left state is the interpolant between A (the right-facing
     characteristic of the predecessor) and the virtual particle QL; the
     right state the interpolant between QR and B."""
-    PREV, NEXT = st.I[I_PREV], st.I[I_NEXT]
-    ql = st.I[I_QL][sid]
-    qr = st.I[I_QR][sid]
+    PREV, NEXT = st[ST_I][I_PREV], st[ST_I][I_NEXT]
+    ql = st[ST_I][I_QL][sid]
+    qr = st[ST_I][I_QR][sid]
     p = PREV[sid]
     if p >= 0:
         A = right_char(st, p)
@@ -53,8 +54,8 @@ def shock_anchors(st, prm, sid, t):
 @njit(cache=True)
 def shock_states(st, prm, X, A, xA, ql, xql, qr, xqr, B, xB):
     """(u_l, u_r) of a shock at position X: the two interpolants evaluated there."""
-    U, S = st.F[F_U], st.F[F_S]
-    kind, fa = prm.flux_kind, prm.flux_a
+    U, S = st[ST_F][F_U], st[ST_F][F_S]
+    kind, fa = prm[P_FLUX_KIND], prm[P_FLUX_A]
     ul = interp_value(kind, fa, X, xA, U[A], S[A], xql, U[ql], S[ql])
     ur = interp_value(kind, fa, X, xqr, U[qr], S[qr], xB, U[B], S[B])
     return ul, ur
@@ -63,8 +64,8 @@ def shock_states(st, prm, X, A, xA, ql, xql, qr, xqr, B, xB):
 @njit(cache=True)
 def shock_phi(st, prm, X, A, xA, ql, xql, qr, xqr, B, xB):
     """Phi(X) = int_{xA}^{X} u_left + int_{X}^{xB} u_right (signed)."""
-    U = st.F[F_U]
-    kind, fa = prm.flux_kind, prm.flux_a
+    U = st[ST_F][F_U]
+    kind, fa = prm[P_FLUX_KIND], prm[P_FLUX_A]
     ul, ur = shock_states(st, prm, X, A, xA, ql, xql, qr, xqr, B, xB)
     return (X - xA) * area_coef(kind, fa, U[A], ul) + (xB - X) * area_coef(kind, fa, ur, U[B]), ul, ur
 
@@ -81,9 +82,9 @@ def rh_speed(kind, fa, ul, ur):
 @njit(cache=True, inline='always')
 def area_target(st, prm, sid, A, B, t):
     """PHI0 + (g(u_B) - g(u_A)) (t - T0): the area between the anchors A, B of shock sid at t."""
-    U = st.F[F_U]
-    kind, fa = prm.flux_kind, prm.flux_a
-    return st.F[F_PHI][sid] + (g_of(kind, fa, U[B]) - g_of(kind, fa, U[A])) * (t - st.F[F_T0][sid])
+    U = st[ST_F][F_U]
+    kind, fa = prm[P_FLUX_KIND], prm[P_FLUX_A]
+    return st[ST_F][F_PHI][sid] + (g_of(kind, fa, U[B]) - g_of(kind, fa, U[A])) * (t - st[ST_F][F_T0][sid])
 
 
 @njit(cache=True)
@@ -93,7 +94,7 @@ def shock_x(st, prm, sid, t):
     bisection (dPhi/dX = u_l - u_r). Returns (X, u_l, u_r, ok)."""
     A, xA, ql, xql, qr, xqr, B, xB = shock_anchors(st, prm, sid, t)
     target = area_target(st, prm, sid, A, B, t)
-    X = st.F[F_X][sid] + st.F[F_S][sid] * (t - st.F[F_TS][sid])
+    X = st[ST_F][F_X][sid] + st[ST_F][F_S][sid] * (t - st[ST_F][F_TS][sid])
     span = abs(xB - xA) + abs(xql - xqr) + 1e-300
     lo = -INF
     hi = INF
@@ -152,26 +153,26 @@ def commit_shock(st, prm, sid, X, t):
     """Fix the shock at X at time t with its present anchors: PHI0 = Phi(X)."""
     A, xA, ql, xql, qr, xqr, B, xB = shock_anchors(st, prm, sid, t)
     phi, ul, ur = shock_phi(st, prm, X, A, xA, ql, xql, qr, xqr, B, xB)
-    st.F[F_X][sid] = X
-    st.F[F_TS][sid] = t
-    st.F[F_PHI][sid] = phi
-    st.F[F_T0][sid] = t
-    st.F[F_S][sid] = rh_speed(prm.flux_kind, prm.flux_a, ul, ur)
-    st.F[F_U][sid] = 0.5 * (ul + ur)
+    st[ST_F][F_X][sid] = X
+    st[ST_F][F_TS][sid] = t
+    st[ST_F][F_PHI][sid] = phi
+    st[ST_F][F_T0][sid] = t
+    st[ST_F][F_S][sid] = rh_speed(prm[P_FLUX_KIND], prm[P_FLUX_A], ul, ur)
+    st[ST_F][F_U][sid] = 0.5 * (ul + ur)
 
 
 @njit(cache=True)
 def recommit_shock(st, prm, sid, X, t, phi):
     """Fix the shock at X at time t with the area constant PHI0 = phi."""
     commit_shock(st, prm, sid, X, t)
-    st.F[F_PHI][sid] = phi
+    st[ST_F][F_PHI][sid] = phi
 
 
 @njit(cache=True)
 def elem_x(st, prm, e, t):
     """Position of list element e at time t (its own frame)."""
-    if charlike(st.I[I_KIND][e]):
-        return st.F[F_X][e] + st.F[F_S][e] * t
+    if charlike(st[ST_I][I_KIND][e]):
+        return st[ST_F][F_X][e] + st[ST_F][F_S][e] * t
     X_, ul, ur, ok = shock_x(st, prm, e, t)
     return X_
 
@@ -179,19 +180,19 @@ def elem_x(st, prm, e, t):
 @njit(cache=True)
 def elem_pos_speed(st, prm, e, t):
     """(position, speed, ok) of element e at time t (its own frame)."""
-    if charlike(st.I[I_KIND][e]):
-        return cpos(st, e, t), st.F[F_S][e], True
+    if charlike(st[ST_I][I_KIND][e]):
+        return cpos(st, e, t), st[ST_F][F_S][e], True
     X, ul, ur, ok = shock_x(st, prm, e, t)
-    return X, rh_speed(prm.flux_kind, prm.flux_a, ul, ur), ok
+    return X, rh_speed(prm[P_FLUX_KIND], prm[P_FLUX_A], ul, ur), ok
 
 
 @njit(cache=True)
 def elem_speed_spread(st, prm, e, smin, smax):
     """(smin, smax) widened by the characteristic speeds element e is made of."""
-    S = st.F[F_S]
-    if charlike(st.I[I_KIND][e]):
+    S = st[ST_F][F_S]
+    if charlike(st[ST_I][I_KIND][e]):
         return min(smin, S[e]), max(smax, S[e])
-    A, xA, ql, xql, qr, xqr, B, xB = shock_anchors(st, prm, e, st.F[F_TS][e])
+    A, xA, ql, xql, qr, xqr, B, xB = shock_anchors(st, prm, e, st[ST_F][F_TS][e])
     for c in (A, ql, qr, B):
         smin = min(smin, S[c])
         smax = max(smax, S[c])
@@ -220,8 +221,8 @@ def predict_meet(st, prm, i, j, t0, tlim):
             return t0, EV_MEET
         # at one point but separating (a shock leaving the particle it was born
         # next to): look again once the gap can have opened
-        if spread > 0.0 and t0 + 0.5 * prm.d_max / spread <= tlim:
-            return t0 + 0.5 * prm.d_max / spread, EV_RECHECK
+        if spread > 0.0 and t0 + 0.5 * prm[P_D_MAX] / spread <= tlim:
+            return t0 + 0.5 * prm[P_D_MAX] / spread, EV_RECHECK
         return INF, 0
     t_safe = t0 + h0 / spread if spread > 0.0 else INF
     tk = t0

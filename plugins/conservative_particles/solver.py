@@ -69,9 +69,8 @@ class ConservativeParticles(pmbench.Solver):
         infl = _inflections(case, flux)
         x, u, kinds, h = initial_particles(case, n, infl)
         st = build_state(x, u, kinds, flux, periodic)
-        prm = layout.Params(flux_kind=int(flux.kind), flux_a=float(flux.a), periodic=bool(periodic),
-                            length=float(b - a), a=float(a), b=float(b), d_max=float(d_max * h), track=bool(track),
-                            t_end=t_end)
+        prm = layout.make_params(flux_kind=flux.kind, flux_a=flux.a, periodic=periodic, length=b - a, a=a, b=b,
+                                 d_max=d_max * h, track=track, t_end=t_end)
         schedule_all(st, prm, 0.0)
         samples = int(max(10, min(int(history_samples), 2 * 10**7 // max(len(x), 1))))
         times = np.linspace(0.0, t_end, samples + 1)
@@ -79,7 +78,7 @@ class ConservativeParticles(pmbench.Solver):
         inflow = np.zeros(samples + 1)
         count = np.empty(samples + 1, dtype=np.int64)
         mass[0] = domain_area(st, prm, 0.0)
-        count[0] = st.meta[layout.M_COUNT]
+        count[0] = st[layout.ST_META][layout.M_COUNT]
         k = 1
         while k <= samples:
             # a few samples per kernel call; the run's time limit is checked between calls
@@ -88,10 +87,10 @@ class ConservativeParticles(pmbench.Solver):
                 st = grow(st)
                 continue
             if code == layout.RUN_FAIL:
-                tf = float(st.fmeta[layout.FM_FAILT])
-                reason = FAIL_TEXT.get(int(st.meta[layout.M_FAIL]), "failure")
+                tf = float(st[layout.ST_FMETA][layout.FM_FAILT])
+                reason = FAIL_TEXT.get(int(st[layout.ST_META][layout.M_FAIL]), "failure")
                 return pmbench.Result(t=tf, x=np.empty(0), fields={}, status="failed",
-                                      reason=f"{reason} at t = {tf:.6g}", steps=int(st.meta[layout.M_EVENTS]),
+                                      reason=f"{reason} at t = {tf:.6g}", steps=int(st[layout.ST_META][layout.M_EVENTS]),
                                       events=_events(st))
             pmbench.check_time(float(times[k - 1]))
         max_count = int(count.max())
@@ -106,15 +105,15 @@ class ConservativeParticles(pmbench.Solver):
             xs = dom.wrap(xs)
         history = pd.DataFrame({"t": times, "mass": mass, "inflow_mass": inflow, "particles": count})
         ev = _events(st)
-        steps = int(st.meta[layout.M_EVENTS])
+        steps = int(st[layout.ST_META][layout.M_EVENTS])
         ev["particle_steps"] = steps
         diag = {
             "particles_final": float(len(pos)),
             "particles_max": float(max_count),
             "shock_particles": float(np.isin(kinds_o, SHOCK_PARTICLES).sum() + is_shock.sum()),
-            "tvd_violations": float(st.meta[layout.M_TVD_VIOL]),
-            "entropy_violations": float(st.meta[layout.M_ENTROPY_VIOL]),
-            "max_cluster": float(st.meta[layout.M_MAXCLUSTER]),
+            "tvd_violations": float(st[layout.ST_META][layout.M_TVD_VIOL]),
+            "entropy_violations": float(st[layout.ST_META][layout.M_ENTROPY_VIOL]),
+            "max_cluster": float(st[layout.ST_META][layout.M_MAXCLUSTER]),
         }
         return pmbench.Result(t=t_end, x=xs, fields={"u": us}, steps=steps, events=ev, history=history,
                               reconstructor=rec, diagnostics=diag)
@@ -129,7 +128,7 @@ def _inflections(case, flux) -> np.ndarray:
 
 
 def _events(st) -> dict:
-    m = st.meta
+    m = st[layout.ST_META]
     return {
         "merges": int(m[layout.M_MERGES]),
         "insertions": int(m[layout.M_INSERTS]),

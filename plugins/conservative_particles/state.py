@@ -12,14 +12,15 @@ from pmbench.models.fluxes import df_array
 from .area import area_coef, partial_area
 from .chain import charlike, kahan_add, left_char, new_slot, next_offset, right_char
 from .events import run_events
-from .layout import (CHAR, DEAD, F_ROWS, F_S, F_U, F_X, FM_INFLOW, FM_SIZE, I_FREE, I_KIND, I_NEXT, I_PREV, I_QL,
-                     I_QR, I_ROWS, I_VER, M_COUNT, M_FREE, M_HEAD, M_INFLOW_INS, M_SIZE, M_TAIL, M_USED, RUN_DONE,
-                     RUN_SPACE, State)
+from .layout import (CHAR, DEAD, FM_INFLOW, FM_SIZE, F_ROWS, F_S, F_U, F_X, I_FREE, I_KIND, I_NEXT, I_PREV, I_QL, I_QR,
+                     I_ROWS, I_VER, M_COUNT, M_FREE, M_HEAD, M_INFLOW_INS, M_SIZE, M_TAIL, M_USED, P_A, P_B, P_D_MAX,
+                     P_FLUX_A, P_FLUX_KIND, P_LENGTH, P_PERIODIC, RUN_DONE, RUN_SPACE, ST_F, ST_FMETA, ST_HEAP, ST_I,
+                     ST_META)
 from .schedule import schedule
 from .shocks import elem_x, shock_x
 
 
-def build_state(x, u, kinds, flux, periodic: bool, capacity: int | None = None) -> State:
+def build_state(x, u, kinds, flux, periodic: bool, capacity: int | None = None) -> tuple:
     """A linked list of characteristic particles at t = 0, sorted by x."""
     n = len(x)
     cap = int(capacity or max(64, 2 * n + 64))
@@ -43,22 +44,22 @@ def build_state(x, u, kinds, flux, periodic: bool, capacity: int | None = None) 
     meta[M_COUNT] = n
     meta[M_USED] = n
     fmeta = np.zeros(FM_SIZE)
-    return State(F, I, np.zeros((2 * cap, 4)), meta, fmeta)
+    return (F, I, np.zeros((2 * cap, 4)), meta, fmeta)  # blocks ST_F, ST_I, ST_HEAP, ST_META, ST_FMETA
 
 
-def grow(st: State) -> State:
+def grow(st: tuple) -> tuple:
     """Twice the element capacity and twice the heap capacity (contents kept)."""
-    cap = st.F.shape[1]
+    cap = st[ST_F].shape[1]
     F2 = np.zeros((F_ROWS, 2 * cap))
-    F2[:, :cap] = st.F
+    F2[:, :cap] = st[ST_F]
     I2 = np.full((I_ROWS, 2 * cap), -1, dtype=np.int64)
-    I2[:, :cap] = st.I
+    I2[:, :cap] = st[ST_I]
     I2[I_KIND, cap:] = DEAD
     I2[I_VER, cap:] = 0
     I2[I_FREE, cap:] = 0
-    H2 = np.zeros((2 * st.heap.shape[0], 4))
-    H2[: st.heap.shape[0]] = st.heap
-    return State(F2, I2, H2, st.meta, st.fmeta)
+    H2 = np.zeros((2 * st[ST_HEAP].shape[0], 4))
+    H2[: st[ST_HEAP].shape[0]] = st[ST_HEAP]
+    return (F2, I2, H2, st[ST_META], st[ST_FMETA])
 
 
 @njit(cache=True)
@@ -67,13 +68,13 @@ def domain_area(st, prm, t):
     (a tracked shock cuts the interpolants of its two sides), clipped to
     [a, b] on an open domain (constant states beyond the ends of the list);
     on a periodic domain the list covers exactly one period."""
-    X, U, S = st.F[F_X], st.F[F_U], st.F[F_S]
-    KIND, NEXT, QL, QR = st.I[I_KIND], st.I[I_NEXT], st.I[I_QL], st.I[I_QR]
-    meta = st.meta
-    kind, fa, periodic = prm.flux_kind, prm.flux_a, prm.periodic
-    a, b = prm.a, prm.b
+    X, U, S = st[ST_F][F_X], st[ST_F][F_U], st[ST_F][F_S]
+    KIND, NEXT, QL, QR = st[ST_I][I_KIND], st[ST_I][I_NEXT], st[ST_I][I_QL], st[ST_I][I_QR]
+    meta = st[ST_META]
+    kind, fa, periodic = prm[P_FLUX_KIND], prm[P_FLUX_A], prm[P_PERIODIC]
+    a, b = prm[P_A], prm[P_B]
     head = meta[M_HEAD]
-    Lp = prm.length if periodic else 0.0
+    Lp = prm[P_LENGTH] if periodic else 0.0
     total = 0.0
     comp = 0.0  # Kahan compensation
     e = head
@@ -127,9 +128,9 @@ def extract(st, prm, t):
     """The list in order from the head at time t, positions increasing
     (unwrapped across the period): per element its kind, position, left and
     right value, and per gap the interpolant (xa, ua, sa, xb, ub, sb)."""
-    X, U, S = st.F[F_X], st.F[F_U], st.F[F_S]
-    KIND, NEXT = st.I[I_KIND], st.I[I_NEXT]
-    meta = st.meta
+    X, U, S = st[ST_F][F_X], st[ST_F][F_U], st[ST_F][F_S]
+    KIND, NEXT = st[ST_I][I_KIND], st[ST_I][I_NEXT]
+    meta = st[ST_META]
     n = meta[M_COUNT]
     kinds = np.empty(n, dtype=np.int64)
     pos = np.empty(n)
@@ -177,11 +178,11 @@ def fill_ends(st, prm, t, h):
     domain, particles of the end value are added at spacing h up to and
     beyond the boundary (the state there is constant, so the area is
     unchanged). Returns the number added, or -1 when the arrays are full."""
-    X, U, S = st.F[F_X], st.F[F_U], st.F[F_S]
-    KIND, PREV, NEXT = st.I[I_KIND], st.I[I_PREV], st.I[I_NEXT]
-    meta = st.meta
+    X, U, S = st[ST_F][F_X], st[ST_F][F_U], st[ST_F][F_S]
+    KIND, PREV, NEXT = st[ST_I][I_KIND], st[ST_I][I_PREV], st[ST_I][I_NEXT]
+    meta = st[ST_META]
     cap = X.shape[0]
-    a, b = prm.a, prm.b
+    a, b = prm[P_A], prm[P_B]
     added = 0
     for side in range(2):
         for guard in range(1000000):
@@ -192,11 +193,11 @@ def fill_ends(st, prm, t, h):
                 break
             xe = X[e] + S[e] * t
             if side == 0:
-                if xe - a < prm.d_max:
+                if xe - a < prm[P_D_MAX]:
                     break
                 xn = xe - h
             else:
-                if b - xe < prm.d_max:
+                if b - xe < prm[P_D_MAX]:
                     break
                 xn = xe + h
             m = new_slot(st)
@@ -233,9 +234,9 @@ def run_samples(st, prm, infl, times, k0, k1, h, mass, inflow, count):
         code = run_events(st, prm, infl, times[k])
         if code != RUN_DONE:
             return code, k
-        if not prm.periodic and fill_ends(st, prm, times[k], h) < 0:
+        if not prm[P_PERIODIC] and fill_ends(st, prm, times[k], h) < 0:
             return RUN_SPACE, k
         mass[k] = domain_area(st, prm, times[k])
-        inflow[k] = st.fmeta[FM_INFLOW]
-        count[k] = st.meta[M_COUNT]
+        inflow[k] = st[ST_FMETA][FM_INFLOW]
+        count[k] = st[ST_META][M_COUNT]
     return RUN_DONE, k1

@@ -10,8 +10,8 @@ from numba import njit
 
 from .area import area_coef
 from .chain import free_slot, link_between, new_slot, next_offset, prev_offset, unlink
-from .layout import (F_S, F_U, F_X, FAIL_SHOCK, I_KIND, I_NEXT, I_PREV, I_QL, I_QR, I_VER, M_ABSORB, M_COUNT, M_HEAD,
-                     M_SHOCKMERGE, M_SHOCKS, M_TAIL, SHOCK, VIRTUAL)
+from .layout import (FAIL_SHOCK, F_S, F_U, F_X, I_KIND, I_NEXT, I_PREV, I_QL, I_QR, I_VER, M_ABSORB, M_COUNT, M_HEAD,
+                     M_SHOCKMERGE, M_SHOCKS, M_TAIL, P_FLUX_A, P_FLUX_KIND, SHOCK, ST_F, ST_I, ST_META, VIRTUAL)
 from .schedule import schedule
 from .shocks import commit_shock, recommit_shock, shock_phi_at, shock_target, shock_x
 
@@ -20,9 +20,9 @@ from .shocks import commit_shock, recommit_shock, shock_phi_at, shock_target, sh
 def create_shock(st, prm, i, te):
     """Colliding characteristics i, j become the virtual particles QL, QR of a
     new tracked shock at the collision point."""
-    X, S = st.F[F_X], st.F[F_S]
-    KIND, PREV, NEXT, VER, QL, QR = st.I[I_KIND], st.I[I_PREV], st.I[I_NEXT], st.I[I_VER], st.I[I_QL], st.I[I_QR]
-    meta = st.meta
+    X, S = st[ST_F][F_X], st[ST_F][F_S]
+    KIND, PREV, NEXT = st[ST_I][I_KIND], st[ST_I][I_PREV], st[ST_I][I_NEXT]
+    meta = st[ST_META]
     j = NEXT[i]
     off = next_offset(st, prm, i)
     xi = X[i] + S[i] * te
@@ -49,10 +49,10 @@ def create_shock(st, prm, i, te):
     NEXT[i] = -1
     PREV[j] = -1
     NEXT[j] = -1
-    VER[i] += 1
-    VER[j] += 1
-    QL[s] = i
-    QR[s] = j
+    st[ST_I][I_VER][i] += 1
+    st[ST_I][I_VER][j] += 1
+    st[ST_I][I_QL][s] = i
+    st[ST_I][I_QR][s] = j
     commit_shock(st, prm, s, 0.5 * (xi + xj), te)
     meta[M_SHOCKS] += 1
     if p >= 0:
@@ -64,9 +64,9 @@ def create_shock(st, prm, i, te):
 def absorb(st, prm, s, c, from_left, te):
     """Characteristic c runs into shock s from the left (c becomes the new QL)
     or from the right (c becomes the new QR)."""
-    X = st.F[F_X]
-    KIND, PREV, VER = st.I[I_KIND], st.I[I_PREV], st.I[I_VER]
-    Q = st.I[I_QL] if from_left else st.I[I_QR]
+    X = st[ST_F][F_X]
+    KIND = st[ST_I][I_KIND]
+    q_row = I_QL if from_left else I_QR  # the virtual particle c replaces
     Xe, ul, ur, ok = shock_x(st, prm, s, te)
     if not ok:
         return FAIL_SHOCK
@@ -78,13 +78,13 @@ def absorb(st, prm, s, c, from_left, te):
     off = prev_offset(st, prm, s) if from_left else next_offset(st, prm, s)
     unlink(st, prm, c)
     X[c] += off
-    free_slot(st, Q[s])
-    Q[s] = c
+    free_slot(st, st[ST_I][q_row][s])
+    st[ST_I][q_row][s] = c
     KIND[c] = VIRTUAL
-    VER[c] += 1
+    st[ST_I][I_VER][c] += 1
     recommit_shock(st, prm, s, Xe, te, target_old + shock_phi_at(st, prm, s, Xe, te) - phi_old)
-    st.meta[M_ABSORB] += 1
-    p = PREV[s]  # from the left: the predecessor c had
+    st[ST_META][M_ABSORB] += 1
+    p = st[ST_I][I_PREV][s]  # from the left: the predecessor c had
     if p >= 0:
         schedule(st, prm, p, te)
     schedule(st, prm, s, te)
@@ -94,30 +94,30 @@ def absorb(st, prm, s, c, from_left, te):
 @njit(cache=True)
 def merge_shocks(st, prm, s1, s2, te):
     """Shocks s1 < s2 meet: one shock with the left state of s1 and the right state of s2."""
-    X, U, S = st.F[F_X], st.F[F_U], st.F[F_S]
-    PREV, QL, QR = st.I[I_PREV], st.I[I_QL], st.I[I_QR]
+    X = st[ST_F][F_X]
     X1, a1, b1, ok1 = shock_x(st, prm, s1, te)
     X2, a2, b2, ok2 = shock_x(st, prm, s2, te)
     if not (ok1 and ok2):
         return FAIL_SHOCK
     # exact area: the two relations overlap on the interpolant between them (QR1, QL2)
+    U, S = st[ST_F][F_U], st[ST_F][F_S]
     off = next_offset(st, prm, s1)
     tg = shock_target(st, prm, s1, te) + shock_target(st, prm, s2, te)
-    qr1 = QR[s1]
-    ql2 = QL[s2]
+    qr1 = st[ST_I][I_QR][s1]
+    ql2 = st[ST_I][I_QL][s2]
     x_qr1 = X[qr1] + S[qr1] * te
     x_ql2 = X[ql2] + S[ql2] * te + off
-    tg -= (x_ql2 - x_qr1) * area_coef(prm.flux_kind, prm.flux_a, U[qr1], U[ql2])
-    qr2 = QR[s2]
+    tg -= (x_ql2 - x_qr1) * area_coef(prm[P_FLUX_KIND], prm[P_FLUX_A], U[qr1], U[ql2])
+    qr2 = st[ST_I][I_QR][s2]
     free_slot(st, qr1)
     free_slot(st, ql2)
     X[qr2] += off
-    QR[s1] = qr2
+    st[ST_I][I_QR][s1] = qr2
     unlink(st, prm, s2)
     free_slot(st, s2)
     recommit_shock(st, prm, s1, 0.5 * (X1 + X2 + off), te, tg)
-    st.meta[M_SHOCKMERGE] += 1
-    p = PREV[s1]
+    st[ST_META][M_SHOCKMERGE] += 1
+    p = st[ST_I][I_PREV][s1]
     if p >= 0:
         schedule(st, prm, p, te)
     schedule(st, prm, s1, te)
