@@ -3,11 +3,11 @@ frames of a periodic list, and the compensated inflow sum, over the state of
 :mod:`.layout`. The small helpers are inlined (``inline='always'``): a numba
 call that passes the state tuple costs ~100 ns, more than what they do.
 
-A row of the state (``st[ST_I][I_NEXT]``) is a view, and a view held in a local
-across a call to another kernel keeps an atomic reference count raised; used
-at once it costs nothing (numba drops the pair). So a kernel names the rows it
-works on at its top, and a small, hot one that calls others (``schedule``,
-``new_slot``, the shock events) reads the rarely used rows in place."""
+A kernel names the rows it works on at its top (``NEXT = st[ST_I][I_NEXT]``,
+a view). A small, hot one that calls other kernels (``schedule``,
+``new_slot``, the shock events) reads its rarely used rows in place instead
+(``st[ST_I][I_VER][m] += 1``): ``schedule`` ran measurably slower with them
+held in locals across its calls (a view is reference counted while it lives)."""
 
 from __future__ import annotations
 

@@ -26,11 +26,11 @@ slot:
 The run's constants are the tuple ``prm`` (:func:`make_params`, slots
 ``P_*``).
 
-Plain tuples, not named ones: the event loop ran ~8 % slower with the state
-as a NamedTuple (its array fields are read with reference counting that a
-plain tuple's static index avoids), and numba's cache pickles a NamedTuple's
-class into its index: after a rename of the class every stale cache entry
-fails to load (``AttributeError``) instead of being recompiled.
+Plain tuples, not named ones: with the state as a NamedTuple the event loop
+ran ~8 % slower (CPU time, burgers-sine-nwave at 10^5 particles), and numba's
+cache pickles a NamedTuple's class into its index, so after a rename of the
+class every stale cache entry fails to load (``AttributeError``) instead of
+being recompiled.
 """
 
 from __future__ import annotations

@@ -72,13 +72,14 @@ class ConservativeParticles(pmbench.Solver):
         prm = layout.make_params(flux_kind=flux.kind, flux_a=flux.a, periodic=periodic, length=b - a, a=a, b=b,
                                  d_max=d_max * h, track=track, t_end=t_end)
         schedule_all(st, prm, 0.0)
+        meta, fmeta = st[layout.ST_META], st[layout.ST_FMETA]  # kept by grow()
         samples = int(max(10, min(int(history_samples), 2 * 10**7 // max(len(x), 1))))
         times = np.linspace(0.0, t_end, samples + 1)
         mass = np.empty(samples + 1)
         inflow = np.zeros(samples + 1)
         count = np.empty(samples + 1, dtype=np.int64)
         mass[0] = domain_area(st, prm, 0.0)
-        count[0] = st[layout.ST_META][layout.M_COUNT]
+        count[0] = meta[layout.M_COUNT]
         k = 1
         while k <= samples:
             # a few samples per kernel call; the run's time limit is checked between calls
@@ -87,10 +88,10 @@ class ConservativeParticles(pmbench.Solver):
                 st = grow(st)
                 continue
             if code == layout.RUN_FAIL:
-                tf = float(st[layout.ST_FMETA][layout.FM_FAILT])
-                reason = FAIL_TEXT.get(int(st[layout.ST_META][layout.M_FAIL]), "failure")
+                tf = float(fmeta[layout.FM_FAILT])
+                reason = FAIL_TEXT.get(int(meta[layout.M_FAIL]), "failure")
                 return pmbench.Result(t=tf, x=np.empty(0), fields={}, status="failed",
-                                      reason=f"{reason} at t = {tf:.6g}", steps=int(st[layout.ST_META][layout.M_EVENTS]),
+                                      reason=f"{reason} at t = {tf:.6g}", steps=int(meta[layout.M_EVENTS]),
                                       events=_events(st))
             pmbench.check_time(float(times[k - 1]))
         max_count = int(count.max())
@@ -105,15 +106,15 @@ class ConservativeParticles(pmbench.Solver):
             xs = dom.wrap(xs)
         history = pd.DataFrame({"t": times, "mass": mass, "inflow_mass": inflow, "particles": count})
         ev = _events(st)
-        steps = int(st[layout.ST_META][layout.M_EVENTS])
+        steps = int(meta[layout.M_EVENTS])
         ev["particle_steps"] = steps
         diag = {
             "particles_final": float(len(pos)),
             "particles_max": float(max_count),
             "shock_particles": float(np.isin(kinds_o, SHOCK_PARTICLES).sum() + is_shock.sum()),
-            "tvd_violations": float(st[layout.ST_META][layout.M_TVD_VIOL]),
-            "entropy_violations": float(st[layout.ST_META][layout.M_ENTROPY_VIOL]),
-            "max_cluster": float(st[layout.ST_META][layout.M_MAXCLUSTER]),
+            "tvd_violations": float(meta[layout.M_TVD_VIOL]),
+            "entropy_violations": float(meta[layout.M_ENTROPY_VIOL]),
+            "max_cluster": float(meta[layout.M_MAXCLUSTER]),
         }
         return pmbench.Result(t=t_end, x=xs, fields={"u": us}, steps=steps, events=ev, history=history,
                               reconstructor=rec, diagnostics=diag)

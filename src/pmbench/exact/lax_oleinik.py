@@ -132,7 +132,8 @@ class LaxOleinik(LineBreakpoints, ExactSolution):
     # --- data ----------------------------------------------------------------
     def _max_speed(self) -> float:
         """max |phi'(v)| over the data range (phi' is increasing)."""
-        return max(abs(float(char_speed(self.flux.kind, self._vmin))), abs(float(char_speed(self.flux.kind, self._vmax))))
+        kind = self.flux.kind
+        return max(abs(float(char_speed(kind, self._vmin))), abs(float(char_speed(kind, self._vmax))))
 
     def _replicas(self, t: float) -> int:
         """Periods repeated on each side: K = ceil(t max|f'| / L) + 1."""
