@@ -12,7 +12,8 @@
   wall-heating dip);
 * ``overshoot_<f>`` and ``tv_excess_<f>``: how far the values leave the
   exact range, and the total variation above the exact one;
-* ``front_x``, ``front_rel_error``: the wet/dry front of shallow water.
+* ``front_x``, ``front_abs_error``, ``front_rel_error``: the wet/dry fronts
+  of shallow water against the exact ones (relative to how far they moved).
 """
 
 from __future__ import annotations
@@ -97,29 +98,56 @@ def _overshoot_and_tv(case, result, sol, fine) -> dict:
 
 
 def _dry_front(case, result, sol) -> dict:
-    """Shallow water: the wet/dry front of the solver (the last particle or
-    cell with h > 1e-6 max h on the dry side) against the exact front,
-    relative to the distance the exact front travelled. The threshold is low
-    because the depth vanishes quadratically at a Ritter front: the exact
-    solution itself would trail by sqrt(9 g t^2 eps max h), 0.15% of 2 c t at
-    eps = 1e-6 (4.7% at eps = 1e-3)."""
-    fronts = [w for w in sol.waves(result.t) if w.kind == "dry_front"]
-    if not fronts or case.equations != "shallow_water":
+    """Shallow water: each exact wet/dry front against the solver's nearest
+    front of the same side (the outermost particle or cell with h > 1e-6 max h
+    next to its dry side), ``front_abs_error`` the largest distance and
+    ``front_rel_error`` that distance relative to how far the exact front moved
+    during the run (its largest excursion from where it started: the distance
+    travelled for a dam break, the sloshing amplitude in a bowl; none for a
+    shore at rest). The threshold is low because the depth vanishes
+    quadratically at a Ritter front: the exact solution itself would trail by
+    sqrt(9 g t^2 eps max h), 0.15% of 2 c t at eps = 1e-6 (4.7% at eps = 1e-3)."""
+    if case.equations != "shallow_water":
         return {}
-    w = fronts[0]
+    fronts = sorted(w.x for w in sol.waves(result.t) if w.kind == "dry_front")
     x = np.asarray(result.x, dtype=float)
-    h = np.asarray(result.fields["h"], dtype=float)
-    if len(x) == 0:
+    if not fronts or len(x) == 0:
         return {}
     order = np.argsort(x)
-    x, h = x[order], h[order]
+    x, h = x[order], np.asarray(result.fields["h"], dtype=float)[order]
     wet = h > 1e-6 * h.max()
     if not wet.any():
         return {}
-    travelled = abs(w.speed) * result.t if np.isfinite(w.speed) else NAN
-    moving_right = not (np.isfinite(w.speed) and w.speed < 0)
-    xf = float(x[wet][-1] if moving_right else x[wet][0])
-    return {"front_x": xf, "front_x_exact": w.x, "front_rel_error": abs(xf - w.x) / travelled if travelled > 0 else NAN}
+    starts = x[1:][wet[1:] & ~wet[:-1]].tolist() + ([float(x[0])] if wet[0] else [])  # dry on the left
+    ends = x[:-1][wet[:-1] & ~wet[1:]].tolist() + ([float(x[-1])] if wet[-1] else [])  # dry on the right
+    paths = []
+    for s in np.linspace(0.0, result.t, 33):
+        at = sorted(w.x for w in sol.waves(float(s)) if w.kind == "dry_front")
+        if len(at) == len(fronts):
+            paths.append(at)
+    paths = np.asarray(paths) if paths else np.asarray([fronts])
+    worst_abs, worst_rel, first = 0.0, NAN, None
+    a, b = case.domain.x
+    delta = 1e-9 * (b - a)
+    for i, xe in enumerate(fronts):
+        dry_left = float(sol.sample(np.array([max(a, xe - delta)]), result.t)["h"][0]) <= 0.0
+        pool = starts if dry_left else ends
+        if not pool:
+            continue
+        xh = min(pool, key=lambda v: abs(v - xe))
+        first = first if first is not None else (xh, xe)
+        err = abs(xh - xe)
+        worst_abs = max(worst_abs, err)
+        excursion = float(np.max(np.abs(paths[:, i] - paths[0, i])))
+        if excursion > 1e-9 * (b - a):
+            rel = err / excursion
+            worst_rel = rel if not worst_rel >= rel else worst_rel
+    if first is None:
+        return {}
+    out = {"front_x": first[0], "front_x_exact": first[1], "front_abs_error": worst_abs}
+    if not math.isnan(worst_rel):
+        out["front_rel_error"] = worst_rel
+    return out
 
 
 def diagnostics(case, result, sol, fine) -> dict:
