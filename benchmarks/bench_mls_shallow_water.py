@@ -38,8 +38,8 @@ def step_runner(n):
     case = pmbench.load_case(CASE)
     p = {k: v.default for k, v in MLSShallowWater.parameters.items()}
     q = step_arguments(case, p)
-    x, h, u, m, s0 = start(case, n, p)
-    args = (float(p["cfl"]), float(p["split"]) * s0) + tuple(q[k] for k in RK_ARGUMENTS)
+    x, h, u, m, s0, bottom = start(case, n, p)
+    args = (float(p["cfl"]), float(p["split"]) * s0) + tuple(q[k] for k in RK_ARGUMENTS) + (bottom,)
     pending = np.zeros(2)
     t_end = float(case.run.t_end)
 

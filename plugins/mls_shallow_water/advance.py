@@ -27,8 +27,7 @@ import numpy as np
 from numba import njit
 
 from . import kernels as K
-from .front import place_fronts, place_fronts_mass
-from .management import drop_outside, insert_inflow, merge_outside, split_inflow, split_long
+from .management import drop_outside, insert_inflow, merge_outside, split_inflow, split_long_on
 from .massform import depth_from_mass
 
 FAILED_COLLAPSE = 5
@@ -46,26 +45,27 @@ def _wet_count(m):
 
 @njit(cache=True)
 def advance(x, h, u, m, t, t_end, dt_floor, pending, cfl, max_length, a, b, left_bc, right_bc, g, nu, beta,
-            kappa, fit, radius, kind, alpha, ng, limit, theta, pairwise, mass_form, scheme):
+            kappa, fit, radius, kind, alpha, ng, limit, theta, pairwise, mass_form, scheme, bottom):
     """One step from time t (module docstring). ``pending`` (2 floats, updated in
     place) is the lecture form's inflow mass not yet given to an inserted
-    particle at a and b. Returns ``(x, h, u, m, dt, code, inflow_mass,
-    inflow_momentum, counts)``: the new state, the step, 0 or a failure code,
-    the step's net boundary inflow of mass and momentum, and ``counts`` =
-    (linear fits, dropped or merged, inserted, split)."""
+    particle at a and b; ``bottom`` the bottom's table (:mod:`.bottom`; empty on a
+    flat bed). Returns ``(x, h, u, m, dt, code, inflow_mass, inflow_momentum,
+    source_momentum, counts)``: the new state, the step, 0 or a failure code, the
+    step's net boundary inflow of mass and momentum, the momentum the bottom's
+    force gave, and ``counts`` = (linear fits, dropped or merged, inserted, split)."""
     counts = np.zeros(4, dtype=np.int64)
     dt, _ = K.time_step(x, h, u, g, cfl, nu, beta, kappa)
     if not dt > dt_floor:
-        return x, h, u, m, dt, FAILED_COLLAPSE, 0.0, 0.0, counts
+        return x, h, u, m, dt, FAILED_COLLAPSE, 0.0, 0.0, 0.0, counts
     if t + dt >= t_end * (1.0 - 1e-14):
         dt = t_end - t
     flux0 = K.boundary_flux(x, h, u, left_bc, right_bc, g)
-    xn, hn, un, mn, fallbacks, step_inflow = K.rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa,
-                                                       fit, radius, kind, alpha, ng, limit, theta, pairwise,
-                                                       mass_form, scheme)
+    xn, hn, un, mn, fallbacks, step_inflow, source = K.rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta,
+                                                               kappa, fit, radius, kind, alpha, ng, limit, theta,
+                                                               pairwise, mass_form, scheme, bottom)
     code = K.check_state(xn, hn, un, a, b, left_bc, right_bc)
     if code:
-        return x, h, u, m, dt, code, 0.0, 0.0, counts
+        return x, h, u, m, dt, code, 0.0, 0.0, 0.0, counts
     counts[0] = fallbacks
     flux1 = K.boundary_flux(xn, hn, un, left_bc, right_bc, g)
     inflow_p = 0.5 * dt * (flux0[2] + flux1[2] + flux0[3] + flux1[3])
@@ -84,14 +84,14 @@ def advance(x, h, u, m, t, t_end, dt_floor, pending, cfl, max_length, a, b, left
         xn, hn, un, mn, k, pending[0], pending[1] = insert_inflow(xn, hn, un, mn, a, b, left_bc, right_bc,
                                                                 pending[0] + in_left, pending[1] + in_right)
         counts[2] = k
-    xn, hn, un, mn, k = split_long(xn, hn, un, mn, a, b, left_bc, right_bc, max_length, radius, kind, alpha, ng,
-                                   mass_form)
+    xn, hn, un, mn, k = split_long_on(xn, hn, un, mn, a, b, left_bc, right_bc, max_length, radius, kind, alpha, ng,
+                                      mass_form, bottom)
     counts[3] = k
     if mass_form:  # merges, insertions and splits change the cells
-        depth_from_mass(xn, mn, hn, a, b)
-        place_fronts_mass(xn, hn, un, mn)
+        depth_from_mass(xn, mn, hn, a, b, K.front_share(bottom))
+        K.place_all_fronts(xn, hn, un, mn, True, bottom)
     elif k:
-        place_fronts(xn, hn, un, mn)
+        K.place_all_fronts(xn, hn, un, mn, False, bottom)
     if _wet_count(mn) < 3:
-        return xn, hn, un, mn, dt, FAILED_FEW_WET, inflow_m, inflow_p, counts
-    return xn, hn, un, mn, dt, 0, inflow_m, inflow_p, counts
+        return xn, hn, un, mn, dt, FAILED_FEW_WET, inflow_m, inflow_p, source, counts
+    return xn, hn, un, mn, dt, 0, inflow_m, inflow_p, source, counts

@@ -41,6 +41,8 @@ import math
 
 from numba import njit
 
+from .bottom import bottom_at
+
 MASS_CAP = 1.0
 FLOOR = 0.25
 
@@ -164,5 +166,111 @@ def place_fronts_mass(x, h, u, m):
             x[j] = x[k] + side * sf
             h[k] = m[k] / (0.5 * d + sf)
             u[j] = u[k] + (u[k] - u[inner]) * sf / d
+        else:
+            u[j] = u[k]
+
+
+# --- shorelines over a bottom ---------------------------------------------------------
+
+SHORE_SHARE = 0.5  # over a bottom: the last wet particle's cell reaches half-way to its node
+ROOT_ITERATIONS = 60
+
+
+@njit(cache=True)
+def _shore_depth(d, s, h_n, m_n, coupled):
+    """The last wet particle's depth with its node at distance s: fixed, or (mass
+    form) ``m_N / (d/2 + s/2)``, the depth whose linear profile to the node holds m_N."""
+    return m_n / (0.5 * d + SHORE_SHARE * s) if coupled else h_n
+
+
+@njit(cache=True)
+def _shore_residual(d, s, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom):
+    """``H(s)``: the depth at distance s beyond the last wet particle on the line
+    through the last two surface values, ``eta_N + s (eta_N - eta_in)/d - b(x_N + side s)``."""
+    eta_n = _shore_depth(d, s, h_n, m_n, coupled) + b_n
+    return eta_n + s * (eta_n - eta_in) / d - bottom_at(bottom, x_n + side * s)
+
+
+@njit(cache=True)
+def shore_distance(d, eta_in, x_n, b_n, side, h_n, m_n, s_now, coupled, bottom, lo, hi):
+    """Distance s in ``[lo, hi]`` from the last wet particle N (at x_N, bottom b_N,
+    the dry side towards ``side``) to its shoreline over a bottom: where the line
+    through the surface ``eta_in`` of its wet neighbour (d behind) and its own
+    surface ``eta_N`` meets the bottom, ``H(s) = 0`` (:func:`_shore_residual`).
+
+    The line is the surface's, not the celerity's: at a shoreline with a finite
+    surface slope (a lake's, Thacker's) the depth vanishes linearly, and the
+    line through two points of a planar surface is that surface. With
+    ``coupled`` (mass form) N's depth is its mass over its cell, which depends on
+    s (:func:`_shore_depth`), and the root is found for both together (false
+    position, Illinois: bracketing, to round-off in about ten evaluations). Where the depth line does not fall at the current distance
+    ``s_now`` (the surface at least as steep as the bottom towards the dry side:
+    a level dam at t = 0, nothing to extrapolate) s_now is kept; where it
+    falls but reaches the bottom beyond hi, or before lo, s is the bound."""
+    s_now = min(max(s_now, lo), hi)
+    h_now = _shore_depth(d, s_now, h_n, m_n, coupled)
+    if _shore_residual(d, s_now, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom) >= h_now:
+        return s_now
+    g_lo = _shore_residual(d, lo, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom)
+    if g_lo <= 0.0:
+        return lo
+    g_hi = _shore_residual(d, hi, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom)
+    if g_hi >= 0.0:
+        return hi
+    # the Illinois variant of false position: bracketing, superlinear (about 10 evaluations to round-off)
+    s = lo
+    kept = 0
+    for _ in range(ROOT_ITERATIONS):
+        s = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+        if not lo < s < hi:
+            s = 0.5 * (lo + hi)
+        g_s = _shore_residual(d, s, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom)
+        if g_s > 0.0:
+            lo, g_lo = s, g_s
+            if kept > 0:
+                g_hi *= 0.5
+            kept = 1
+        elif g_s < 0.0:
+            hi, g_hi = s, g_s
+            if kept < 0:
+                g_lo *= 0.5
+            kept = -1
+        else:
+            return s
+        if hi - lo <= 4e-16 * hi:
+            break
+    return s
+
+
+@njit(cache=True)
+def place_fronts_on_bottom(x, h, u, m, bottom, mass_form):
+    """Over a bottom: put every front node at the shoreline of its wet neighbour
+    (:func:`shore_distance`, kept within ``[d/4, 4 d]`` as on a flat bed), and in
+    the mass form set that particle's depth to its mass over its cell; the node's
+    velocity is the linear extrapolation of the last two, as on a flat bed."""
+    n = x.shape[0]
+    for j in range(n):
+        if m[j] > 0.0:
+            continue
+        if j >= 1 and m[j - 1] > 0.0:  # water on the left, dry to the right
+            k = j - 1
+            side = 1.0
+            inner = j - 2
+        elif j + 1 < n and m[j + 1] > 0.0:
+            k = j + 1
+            side = -1.0
+            inner = j + 2
+        else:
+            continue
+        if 0 <= inner < n and m[inner] > 0.0:
+            d = abs(x[k] - x[inner])
+            b_n = bottom_at(bottom, x[k])
+            eta_in = h[inner] + bottom_at(bottom, x[inner])
+            s = shore_distance(d, eta_in, x[k], b_n, side, h[k], m[k], abs(x[j] - x[k]), mass_form, bottom,
+                               FLOOR * d, 4.0 * d)
+            x[j] = x[k] + side * s
+            if mass_form:
+                h[k] = _shore_depth(d, s, h[k], m[k], True)
+            u[j] = u[k] + (u[k] - u[inner]) * s / d
         else:
             u[j] = u[k]

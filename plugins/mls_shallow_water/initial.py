@@ -39,6 +39,14 @@ wet run that borders a dry cell gets a *front node* instead, at the cell
 edge: a massless marker with ``h = 0`` that :mod:`.front` keeps where the
 last wet particle's water ends; it closes the wet region so the fits see
 ``h = 0`` at the front, and nothing moves on the dry bed beyond it.
+
+Over a bottom (:func:`shores_at_start`) the node goes to the shoreline of the
+sampled data, where the line through the last two surface values meets the
+bottom (the rule the steps use, :func:`.front.shore_distance`, here with the
+sampled depth), before the masses are made, so that the steps find the node
+where it is. A last wet particle closer than a quarter gap to its shoreline
+(a sliver of water the step size would have to resolve) is left out, as
+the dry ones are, and the shoreline found again from its neighbour.
 """
 
 from __future__ import annotations
@@ -47,6 +55,8 @@ import math
 
 import numpy as np
 
+from .bottom import bottom_at
+from .front import FLOOR, shore_distance
 from .massform import mass_cells
 
 
@@ -165,3 +175,32 @@ def initial_particles(case, n: int, ratio: float = 1.0, rate: float = 0.0, mass_
     if mass_form:  # the masses whose depths m / V are the sampled h
         ms = hs * mass_cells(xs, ms, float(a), float(b))
     return xs, hs, us, ms, (b - a) / n
+
+
+def shores_at_start(x, h, u, m, bottom):
+    """Over a bottom (its table): every front node moved to the shoreline of the
+    sampled data (module docstring), dropping last wet particles closer than
+    ``FLOOR`` gaps to it; returns the arrays."""
+    while True:
+        for j in np.flatnonzero(m <= 0.0):
+            if j >= 1 and m[j - 1] > 0.0:
+                k, side = j - 1, 1.0
+            elif j + 1 < len(x) and m[j + 1] > 0.0:
+                k, side = j + 1, -1.0
+            else:
+                continue
+            inner = k - int(side)
+            if not (0 <= inner < len(x) and m[inner] > 0.0):
+                continue
+            d = abs(x[k] - x[inner])
+            eta_in = h[inner] + bottom_at(bottom, x[inner])
+            s = shore_distance(d, eta_in, x[k], bottom_at(bottom, x[k]), side, h[k], m[k], abs(x[j] - x[k]), False,
+                               bottom, 0.0, 4.0 * d)
+            if s < FLOOR * d:
+                keep = np.arange(len(x)) != k
+                x, h, u, m = (np.ascontiguousarray(v[keep]) for v in (x, h, u, m))
+                break
+            x[j] = x[k] + side * s
+            u[j] = u[k] + (u[k] - u[inner]) * s / d
+        else:
+            return x, h, u, m

@@ -72,10 +72,11 @@ import math
 import numpy as np
 from numba import njit
 
-from .front import place_fronts, place_fronts_mass
+from .bottom import bottom_at, bottom_points, cell_source, extend_values
+from .front import SHORE_SHARE, place_fronts, place_fronts_mass, place_fronts_on_bottom
 from .massform import depth_from_mass
 from .pairs import pair_force
-from .slopes import slopes
+from .slopes import slopes, slopes_of
 
 OUTFLOW, REFLECTIVE = 0, 1
 SSP_RK2, SSP_RK3 = 2, 3
@@ -134,10 +135,11 @@ def extend(x, h, u, a, b, left_bc, right_bc, ng):
 
 @njit(cache=True)
 def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit, theta, pairwise,
-        mass_form, dx, dq, du):
+        mass_form, bottom, dx, dq, du):
     """Fill ``dx, dq, du`` with the time derivatives (``dq = dh/dt``, or ``dm/dt``
     with ``mass_form``; module docstring); returns the number of linear MLS
-    fallbacks and, in the mass form, the mass flux into the domain."""
+    fallbacks, in the mass form the mass flux into the domain, and the bottom's
+    total force ``sum_j S_j`` (0 on a flat bottom, an empty ``bottom`` table)."""
     n = x.shape[0]
     xe, he, ue, first = extend(x, h, u, a, b, left_bc, right_bc, ng)
     ne = xe.shape[0]
@@ -145,12 +147,24 @@ def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, ki
     ux = np.empty(ne)
     sh = np.empty(ne)
     su = np.empty(ne)
-    fallbacks = slopes(xe, he, ue, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su)
+    sloped = bottom.shape[1] > 0
+    bp = np.empty(n if sloped else 0)
+    bm = np.empty(max(n - 1, 0) if sloped else 0)
+    b_a = b_b = 0.0
+    if sloped:  # fits and interfaces of the free surface eta = h + b (bottom.py)
+        bottom_points(bottom, x, bp, bm)
+        b_a = bottom_at(bottom, a)
+        b_b = bottom_at(bottom, b)
+        ee = extend_values(h + bp, first, ne, left_bc, right_bc, REFLECTIVE)
+        fallbacks = slopes_of(xe, ee, he, ue, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su)
+    else:
+        ee = he
+        fallbacks = slopes(xe, he, ue, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su)
     for j in range(n):
         if h[j] > 0.0:
             dx[j] = u[j]
             dq[j] = 0.0 if mass_form else -h[j] * ux[first + j]
-            du[j] = 0.0 if pairwise else -g * hx[first + j] * m[j]  # m du/dt until the end
+            du[j] = 0.0 if pairwise else -g * hx[first + j] * m[j]  # m du/dt until the end (hx: of eta)
         else:  # a front node is placed, not integrated (front.py)
             dx[j] = 0.0
             dq[j] = 0.0
@@ -164,17 +178,57 @@ def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, ki
             dq[n - 1] -= h[n - 1] * u[n - 1]
             inflow -= h[n - 1] * u[n - 1]
     if nu > 0.0 or kappa > 0.0 or pairwise:
-        _pair_rates(xe, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, mass_form, dq, du)
+        _pair_rates(xe, ee, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, mass_form, sloped, bm, b_a,
+                    b_b, dq, du)
+    source = _bottom_forces(x, h, m, sh, first, a, b, b_a, b_b, bp, bm, g, pairwise, du) if sloped else 0.0
     for j in range(n):  # du held m du/dt
         if h[j] > 0.0:
             du[j] /= m[j]
-    return fallbacks, inflow
+    return fallbacks, inflow, source
 
 
 @njit(cache=True)
-def _pair_rates(xe, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, mass_form, dq, du):
+def _bottom_forces(x, h, m, sh, first, a, b, b_a, b_b, bp, bm, g, pairwise, du):
+    """Add the bottom's force ``S_j`` (:func:`.bottom.cell_source`, with the limited
+    surface slope) to ``du`` (``m du/dt`` here) in the pairwise form and return
+    ``sum_j S_j``; in the lecture form ``-g eta_x`` already holds it, and what is
+    returned is its bottom part ``sum_j -g m_j [b]_cell / V_j``. The cell edges:
+    towards a wet neighbour the midpoint, towards a front node the node, at an
+    array end the domain end (bottoms ``bm``, ``bp``, ``b_a``, ``b_b``)."""
+    n = x.shape[0]
+    total = 0.0
+    for j in range(n):
+        if not h[j] > 0.0:
+            continue
+        el = a
+        bl = b_a
+        if j > 0:
+            wet = h[j - 1] > 0.0
+            el = 0.5 * (x[j - 1] + x[j]) if wet else x[j - 1]
+            bl = bm[j - 1] if wet else bp[j - 1]
+        er = b
+        br = b_b
+        if j < n - 1:
+            wet = h[j + 1] > 0.0
+            er = 0.5 * (x[j] + x[j + 1]) if wet else x[j + 1]
+            br = bm[j] if wet else bp[j + 1]
+        if pairwise:
+            force = cell_source(h[j], x[j], bp[j], sh[first + j], el, bl, er, br, g)
+            du[j] += force
+        else:
+            force = -g * m[j] * (br - bl) / (er - el)
+        total += force
+    return total
+
+
+@njit(cache=True)
+def _pair_rates(xe, ee, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, mass_form, sloped, bm, b_a, b_b,
+                dq, du):
     """Add every pair's force (to ``du``, which holds ``m du/dt`` here) and mass
-    exchange (to ``dq``) for the pairs with at least one particle (module docstring)."""
+    exchange (to ``dq``) for the pairs with at least one particle (module
+    docstring). The interface depths are the reconstructed surface ``ee`` (h on
+    a flat bottom) less the bottom at the interface: ``bm`` between particles,
+    ``b_a``, ``b_b`` for a ghost pair (the cell edge at the domain end)."""
     ne = xe.shape[0]
     lo = max(first - 1, 0)
     hi = min(first + n, ne - 1)  # pairs (k, k+1), k = lo .. hi - 1, one of them a particle
@@ -185,7 +239,10 @@ def _pair_rates(xe, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, m
         if he[k] <= 0.0 or he[k + 1] <= 0.0:
             continue  # nothing across a front node (its pressure is zero)
         half = 0.5 * (xe[k + 1] - xe[k])
-        force, flux = pair_force(he[k] + half * sh[k], he[k + 1] - half * sh[k + 1],
+        bf = 0.0
+        if sloped:
+            bf = b_a if k < first else (b_b if k + 1 >= first + n else bm[k - first])
+        force, flux = pair_force(ee[k] + half * sh[k] - bf, ee[k + 1] - half * sh[k + 1] - bf,
                                  ue[k] + half * su[k], ue[k + 1] - half * su[k + 1],
                                  0.5 * (he[k] + he[k + 1]), 0.5 * (c_k + c_next), g, nu, beta, kappa, pairwise)
         left = k - first  # the pair's particles (a ghost or an array end has none)
@@ -212,28 +269,47 @@ def _pair_rates(xe, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, m
 
 
 @njit(cache=True)
-def _stage_done(x1, q1, u1, h, m, a, b, mass_form):
+def place_all_fronts(x, h, u, m, mass_form, bottom):
+    """The front nodes' rule: over a bottom the shoreline (:func:`.front.place_fronts_on_bottom`),
+    on a flat bed the celerity line (mass form or not)."""
+    if bottom.shape[1] > 0:
+        place_fronts_on_bottom(x, h, u, m, bottom, mass_form)
+    elif mass_form:
+        place_fronts_mass(x, h, u, m)
+    else:
+        place_fronts(x, h, u, m)
+
+
+@njit(cache=True)
+def front_share(bottom):
+    """How far towards a front node the last wet particle's mass cell reaches (massform.py)."""
+    return SHORE_SHARE if bottom.shape[1] > 0 else 1.0
+
+
+@njit(cache=True)
+def _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom):
     """``(h1, m1)`` after a stage from the integrated q1 (h, or m with
     ``mass_form``: the depth then from the masses), front nodes placed."""
     if mass_form:
         h1 = np.empty_like(q1)
-        depth_from_mass(x1, q1, h1, a, b)
-        place_fronts_mass(x1, h1, u1, q1)
+        depth_from_mass(x1, q1, h1, a, b, front_share(bottom))
+        place_all_fronts(x1, h1, u1, q1, True, bottom)
         return h1, q1
-    place_fronts(x1, q1, u1, m)
+    place_all_fronts(x1, q1, u1, m, False, bottom)
     return q1, m
 
 
 @njit(cache=True)
 def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
-            theta, pairwise, mass_form, scheme):
+            theta, pairwise, mass_form, scheme, bottom):
     """One SSP Runge-Kutta step, 2 or 3 stages, written with increments
     (``y1 = y + dt k1``; RK2: ``y' = y + dt (k1 + k2)/2``; RK3: ``y2 = y + dt (k1 + k2)/4``,
     ``y' = y + dt (k1 + k2 + 4 k3)/6``: the Shu-Osher convex combinations
     rearranged, so that a state whose rates vanish is kept to the last bit).
     Returns the new ``(x, h, u, m)``, the number of linear fallbacks over the
-    stages and the mass that came in through the open ends in the mass form
-    (integrated with the same weights, so ``sum m`` changes by exactly it).
+    stages, the mass that came in through the open ends in the mass form
+    (integrated with the same weights, so ``sum m`` changes by exactly it) and
+    likewise the momentum the bottom's force gave (``sum_j S_j``, 0 on a flat bed).
     The integrated depth variable q is h, or with ``mass_form`` the mass m."""
     n = x.shape[0]
     kx1 = np.empty(n)
@@ -243,14 +319,14 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
     kq2 = np.empty(n)
     ku2 = np.empty(n)
     q = m if mass_form else h
-    fb, f1 = rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
-                 theta, pairwise, mass_form, kx1, kq1, ku1)
+    fb, f1, s1 = rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
+                     theta, pairwise, mass_form, bottom, kx1, kq1, ku1)
     x1 = x + dt * kx1
     q1 = q + dt * kq1
     u1 = u + dt * ku1
-    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form)
-    fb2, f2 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
-                  theta, pairwise, mass_form, kx2, kq2, ku2)
+    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom)
+    fb2, f2, s2 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng,
+                      limit, theta, pairwise, mass_form, bottom, kx2, kq2, ku2)
     fb += fb2
     w = 0.5 if scheme == SSP_RK2 else 0.25
     x1 = np.empty(n)
@@ -263,11 +339,11 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
         x1[j] = x[j] + w * dt * kx1[j]
         q1[j] = q[j] + w * dt * kq1[j]
         u1[j] = u[j] + w * dt * ku1[j]
-    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form)
+    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom)
     if scheme == SSP_RK2:
-        return x1, h1, u1, m1, fb, 0.5 * dt * (f1 + f2)
-    fb3, f3 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
-                  theta, pairwise, mass_form, kx2, kq2, ku2)
+        return x1, h1, u1, m1, fb, 0.5 * dt * (f1 + f2), 0.5 * dt * (s1 + s2)
+    fb3, f3, s3 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng,
+                      limit, theta, pairwise, mass_form, bottom, kx2, kq2, ku2)
     fb += fb3
     x1 = np.empty(n)
     q1 = np.empty(n)
@@ -276,8 +352,8 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
         x1[j] = x[j] + dt * (kx1[j] + 4.0 * kx2[j]) / 6.0
         q1[j] = q[j] + dt * (kq1[j] + 4.0 * kq2[j]) / 6.0
         u1[j] = u[j] + dt * (ku1[j] + 4.0 * ku2[j]) / 6.0
-    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form)
-    return x1, h1, u1, m1, fb, dt * (f1 + f2 + 4.0 * f3) / 6.0
+    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom)
+    return x1, h1, u1, m1, fb, dt * (f1 + f2 + 4.0 * f3) / 6.0, dt * (s1 + s2 + 4.0 * s3) / 6.0
 
 
 @njit(cache=True)

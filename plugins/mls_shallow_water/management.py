@@ -48,8 +48,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .front import split_at_front
-from .kernels import OUTFLOW, cell_lengths, extend
+from .bottom import bottom_at, bottom_points, extend_values
+from .front import SHORE_SHARE, split_at_front
+from .kernels import OUTFLOW, REFLECTIVE, cell_lengths, extend
 from .massform import mass_cells
 from .mls import gradients
 
@@ -202,8 +203,22 @@ def _limited(q, slope, dxc, q_side):
 def split_long(x, h, u, m, a, b, left_bc, right_bc, max_length, radius, kind, alpha, ng, mass_form=False):
     """Split every wet particle whose cell is longer than ``max_length`` (not the
     end particles at a domain boundary, whose cell grows until an inflow
-    insertion); returns the arrays and the count split."""
+    insertion); returns the arrays and the count split. (A flat bed:
+    :func:`split_long_on` with an empty bottom table.)"""
+    return split_long_on(x, h, u, m, a, b, left_bc, right_bc, max_length, radius, kind, alpha, ng, mass_form,
+                         np.zeros((2, 0)))
+
+
+@njit(cache=True)
+def split_long_on(x, h, u, m, a, b, left_bc, right_bc, max_length, radius, kind, alpha, ng, mass_form, bottom):
+    """:func:`split_long` over a bottom (its table, :mod:`.bottom`; empty: flat).
+    Over a bottom the children's depths come from the free surface, limited
+    between the parent's and the neighbour's surface as h is on a flat bed,
+    less the bottom at the child (so a level surface stays level), and are
+    kept >= h_j/4; next to a front the cell is halved as elsewhere (the front
+    profile of :func:`.front.split_at_front` is the flat bed's Ritter profile)."""
     n = x.shape[0]
+    sloped = bottom.shape[1] > 0
     if max_length <= 0.0 or n < 3:
         return x, h, u, m, 0
     widest = 0.0  # a cell is never longer than x_{j+1} - x_{j-1}: skip the lengths when none can be too long
@@ -224,6 +239,14 @@ def split_long(x, h, u, m, a, b, left_bc, right_bc, max_length, radius, kind, al
     hx = np.empty(n)
     ux = np.empty(n)
     gradients(xe, he, ue, first, first + n, radius, kind, alpha, hx, ux)
+    q = h  # the depth-like field the children interpolate: h, or over a bottom the surface eta
+    if sloped:
+        bp = np.empty(n)
+        bottom_points(bottom, x, bp, np.empty(max(n - 1, 0)))
+        q = h + bp  # a front node (h = 0) carries eta = b
+        ee = extend_values(q, first, xe.shape[0], left_bc, right_bc, REFLECTIVE)
+        spare = np.empty(n)
+        gradients(xe, ee, ee, first, first + n, radius, kind, alpha, hx, spare)
     nn = n + count
     xo = np.empty(nn)
     ho = np.empty(nn)
@@ -238,7 +261,7 @@ def split_long(x, h, u, m, a, b, left_bc, right_bc, max_length, radius, kind, al
             mo[k] = m[j]
             k += 1
             continue
-        if h[j + 1] <= 0.0 or h[j - 1] <= 0.0:  # next to a front: split on the front parabola
+        if not sloped and (h[j + 1] <= 0.0 or h[j - 1] <= 0.0):  # next to a front: split on the front parabola
             side = 1.0 if h[j + 1] <= 0.0 else -1.0
             inner = j - 1 if side > 0.0 else j + 1
             ok, sl, hl, ml, ul, sr, hr, mr, ur = split_at_front(
@@ -264,8 +287,11 @@ def split_long(x, h, u, m, a, b, left_bc, right_bc, max_length, radius, kind, al
         lr = er - mid
         xl = 0.5 * (el + mid)
         xr = 0.5 * (mid + er)
-        hl = _limited(h[j], hx[j], xl - x[j], h[j - 1])
-        hr = _limited(h[j], hx[j], xr - x[j], h[j + 1])
+        hl = _limited(q[j], hx[j], xl - x[j], q[j - 1])
+        hr = _limited(q[j], hx[j], xr - x[j], q[j + 1])
+        if sloped:
+            hl = max(hl - bottom_at(bottom, xl), 0.25 * h[j])
+            hr = max(hr - bottom_at(bottom, xr), 0.25 * h[j])
         if h[j - 1] <= 0.0:  # towards a front: at least the quadratic (Ritter) profile's h_j/4
             hl = max(hl, 0.25 * h[j])
         if h[j + 1] <= 0.0:
@@ -290,12 +316,12 @@ def split_long(x, h, u, m, a, b, left_bc, right_bc, max_length, radius, kind, al
         mo[k + 1] = mr
         k += 2
     if mass_form:
-        _remap_masses(xo, ho, uo, mo, mark, a, b)
+        _remap_masses(xo, ho, uo, mo, mark, a, b, SHORE_SHARE if sloped else 1.0)
     return xo, ho, uo, mo, count
 
 
 @njit(cache=True)
-def _remap_masses(x, h, u, m, mark, a, b):
+def _remap_masses(x, h, u, m, mark, a, b, front):
     """Mass form after splits: the children and their neighbours have new cells
     ``V_i`` (:func:`.massform.mass_cells`); over each contiguous block of them the
     masses become ``m_i = lambda h_i V_i`` (h_i the children's depths, the
@@ -313,7 +339,7 @@ def _remap_masses(x, h, u, m, mark, a, b):
             k += 2
         else:
             k += 1
-    v = mass_cells(x, m, a, b)
+    v = mass_cells(x, m, a, b, front)
     i = 0
     while i < n:
         if not changed[i]:

@@ -58,6 +58,14 @@ def _steepness(x, h, k):
 def bore_windows(x, h, u):
     """``(A, B)``: index arrays of the particles that bracket each bore (module
     docstring), in increasing order and not overlapping."""
+    return bore_windows_of(x, h, h, u)
+
+
+@njit(cache=True)
+def bore_windows_of(x, f, h, u):
+    """:func:`bore_windows` of the depth-like field f (h, or over a bottom the
+    surface eta: a bore is a jump of both) with the depths h for wetness and
+    for the scale of the smallest jump."""
     n = x.shape[0]
     starts = np.empty(n, dtype=np.int64)
     ends = np.empty(n, dtype=np.int64)
@@ -67,25 +75,25 @@ def bore_windows(x, h, u):
         if not (_wet_pair(h, k) and u[k + 1] < u[k]):
             k += 1
             continue
-        d = h[k + 1] - h[k]
-        steep = _steepness(x, h, k)
-        if not (steep >= _steepness(x, h, k - 1) and steep > _steepness(x, h, k + 1)):
+        d = f[k + 1] - f[k]
+        steep = _steepness(x, f, k)
+        if not (steep >= _steepness(x, f, k - 1) and steep > _steepness(x, f, k + 1)):
             k += 1
             continue
         lo = k
         hi = k
-        while lo - 1 >= 0 and _wet_pair(h, lo - 1) and (h[lo] - h[lo - 1]) * d > 0.0 \
-                and abs(h[lo] - h[lo - 1]) > WINDOW_FRACTION * abs(d):
+        while lo - 1 >= 0 and _wet_pair(h, lo - 1) and (f[lo] - f[lo - 1]) * d > 0.0 \
+                and abs(f[lo] - f[lo - 1]) > WINDOW_FRACTION * abs(d):
             lo -= 1
-        while hi + 1 < n - 1 and _wet_pair(h, hi + 1) and (h[hi + 2] - h[hi + 1]) * d > 0.0 \
-                and abs(h[hi + 2] - h[hi + 1]) > WINDOW_FRACTION * abs(d):
+        while hi + 1 < n - 1 and _wet_pair(h, hi + 1) and (f[hi + 2] - f[hi + 1]) * d > 0.0 \
+                and abs(f[hi + 2] - f[hi + 1]) > WINDOW_FRACTION * abs(d):
             hi += 1
         ok = hi - lo + 1 <= MAX_WINDOW and lo >= 1 and hi + 2 <= n - 1 and (count == 0 or lo >= ends[count - 1])
         if ok:
             ok = _wet_pair(h, lo - 1) and _wet_pair(h, hi + 1)
         if ok:
-            outside = max(_steepness(x, h, lo - 1), _steepness(x, h, hi + 1))
-            jump = abs(h[hi + 1] - h[lo])
+            outside = max(_steepness(x, f, lo - 1), _steepness(x, f, hi + 1))
+            jump = abs(f[hi + 1] - f[lo])
             ok = steep >= STEEPNESS * outside and jump >= MIN_JUMP * max(h[lo], h[hi + 1])
         if ok:
             starts[count] = lo
@@ -115,35 +123,51 @@ def jump_positions(x, h, starts, ends):
 def dry_aware_linear(x, h, u, postprocess: bool = False):
     """``reconstructor(xgrid) -> {"h": ..., "u": ...}`` for sorted particles (with
     ``postprocess``, bores shown as jumps placed by mass conservation)."""
+    return _shown_field(x, h, u, np.array(h, dtype=float), None, postprocess)
+
+
+def dry_aware_surface(x, h, u, eta, bottom, postprocess: bool = False):
+    """Over a bottom: :func:`dry_aware_linear` with the free surface ``eta`` (at the
+    particles; ``b`` at a front node) linear between the particles and the depth
+    ``max(0, eta - b(x))`` with the exact bottom ``bottom(xgrid)``, so that a level
+    surface is shown level and a shoreline where the surface meets the bottom;
+    bores are jumps of eta, placed by the same mass balance (the bottom's
+    integral is the same on both sides of the jump, so it drops out)."""
+    return _shown_field(x, h, u, np.array(eta, dtype=float), bottom, postprocess)
+
+
+def _shown_field(x, h, u, f, bottom, postprocess):
+    """The reconstructor of the depth-like field f (h, or eta with its bottom)."""
     x = np.array(x, dtype=float)
     h = np.array(h, dtype=float)
     u = np.array(u, dtype=float)
     n = len(x)
     if postprocess and n >= 4:
-        starts, ends = bore_windows(x, h, u)
-        xs = jump_positions(x, h, starts, ends)
+        starts, ends = bore_windows_of(x, f, h, u)
+        xs = jump_positions(x, f, starts, ends)
     else:
         starts = ends = np.zeros(0, dtype=np.int64)
         xs = np.zeros(0)
 
     def reconstruct(xg):
         xg = np.asarray(xg, dtype=float)
-        hg = np.interp(xg, x, h)
+        fg = np.interp(xg, x, f)
         ug = np.interp(xg, x, u)
         i = np.searchsorted(x, xg, side="right") - 1
         dry = ((i < 0) & (h[0] <= 0.0)) | ((i >= n - 1) & (h[-1] <= 0.0))
         if n > 1:
             ic = np.clip(i, 0, n - 2)
             dry |= (i >= 0) & (i < n - 1) & (h[ic] <= 0.0) & (h[ic + 1] <= 0.0)
-        hg[dry] = 0.0
-        ug[dry] = 0.0
         if len(starts):
             w = np.searchsorted(x[starts], xg, side="right") - 1
             wc = np.maximum(w, 0)
             inside = (w >= 0) & (xg < x[ends[wc]])
             side = np.where(xg < xs[wc], starts[wc], ends[wc])
-            hg[inside] = h[side[inside]]
+            fg[inside] = f[side[inside]]
             ug[inside] = u[side[inside]]
+        hg = fg if bottom is None else np.maximum(0.0, fg - np.asarray(bottom(xg), dtype=float))
+        hg[dry] = 0.0
+        ug[dry] = 0.0
         return {"h": hg, "u": ug}
 
     reconstruct.bores = xs  # the jump positions shown (for tests and plots)

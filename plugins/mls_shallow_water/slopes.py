@@ -35,6 +35,7 @@ and grid-scale jumps.
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from .mls import gradients
@@ -65,13 +66,13 @@ def _end_slope(x0, x1, x2, f0, f1, f2):
 
 
 @njit(cache=True)
-def _ends(xe, he, ue, hx, ux):
-    """One-sided three-point slopes at the first and last point (ne >= 3);
-    returns the number of linear fallbacks (u next to a dry point)."""
+def _ends(xe, fe, he, ue, hx, ux):
+    """One-sided three-point slopes of fe and u at the first and last point (ne >= 3);
+    returns the number of linear fallbacks (u next to a dry point, h <= 0)."""
     ne = xe.shape[0]
     fallbacks = 0
     for i, j, k in ((0, 1, 2), (ne - 1, ne - 2, ne - 3)):
-        hx[i] = _end_slope(xe[i], xe[j], xe[k], he[i], he[j], he[k])
+        hx[i] = _end_slope(xe[i], xe[j], xe[k], fe[i], fe[j], fe[k])
         if he[j] > 0.0 and he[k] > 0.0:
             ux[i] = _end_slope(xe[i], xe[j], xe[k], ue[i], ue[j], ue[k])
         else:
@@ -81,19 +82,20 @@ def _ends(xe, he, ue, hx, ux):
 
 
 @njit(cache=True)
-def _three_point(xe, he, ue, limited, theta, hx, ux, sh, su):
-    """Three-point slopes of h and u (raw: hx, ux; with ``limited`` limited with
-    theta, else copied: sh, su) at every point, in one pass carrying each gap's
-    difference quotients to the next point; returns the number of linear fallbacks."""
+def _three_point(xe, fe, he, ue, limited, theta, hx, ux, sh, su):
+    """Three-point slopes of fe (h, or the surface eta) and u (raw: hx, ux; with
+    ``limited`` limited with theta, else copied: sh, su) at every point, in one pass
+    carrying each gap's difference quotients to the next point; the dry points
+    (``he <= 0``) are not data for u. Returns the number of linear fallbacks."""
     ne = xe.shape[0]
-    fallbacks = _ends(xe, he, ue, hx, ux)
+    fallbacks = _ends(xe, fe, he, ue, hx, ux)
     a = xe[1] - xe[0]
-    dlh = (he[1] - he[0]) / a
+    dlh = (fe[1] - fe[0]) / a
     dlu = (ue[1] - ue[0]) / a
     for i in range(1, ne - 1):
         b = xe[i + 1] - xe[i]
         inv = 1.0 / b
-        drh = (he[i + 1] - he[i]) * inv
+        drh = (fe[i + 1] - fe[i]) * inv
         dru = (ue[i + 1] - ue[i]) * inv
         wr = a / (a + b)  # f_x = (b D_l + a D_r) / (a + b) = D_l + wr (D_r - D_l)
         fh = dlh + wr * (drh - dlh)
@@ -144,25 +146,41 @@ def _limit_all(xe, he, ue, theta, hx, ux, sh, su):
 
 @njit(cache=True)
 def slopes(xe, he, ue, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su):
-    """Fill the raw fitted slopes ``hx, ux`` and the limited ones ``sh, su`` at
-    every point of the extended arrays (``theta``: of the minmod limiter; the MC
+    """Fill the raw fitted slopes ``hx, ux`` and the limited ones ``sh, su`` of h and
+    u at every point of the extended arrays (``theta``: of the minmod limiter; the MC
     limiter is theta = 2); returns the number of linear fallbacks."""
+    return _slopes(xe, he, he, ue, False, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su)
+
+
+@njit(cache=True)
+def slopes_of(xe, fe, he, ue, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su):
+    """:func:`slopes` with the depth-like field given apart: ``fe`` (the free surface
+    ``eta = h + b`` over a bottom) is fitted into ``hx, sh``; the depths ``he`` say
+    which points are dry for the fit of u."""
+    return _slopes(xe, fe, he, ue, True, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su)
+
+
+@njit(cache=True)
+def _slopes(xe, fe, he, ue, separate, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su):
     ne = xe.shape[0]
     limited = limit != NO_LIMITER
     if limit == MC:
         theta = 2.0
     if ne < 3:  # one pair at most: its difference quotients
         for i in range(ne):
-            s = (he[1] - he[0]) / (xe[1] - xe[0]) if ne == 2 else 0.0
+            s = (fe[1] - fe[0]) / (xe[1] - xe[0]) if ne == 2 else 0.0
             v = (ue[1] - ue[0]) / (xe[1] - xe[0]) if ne == 2 and he[0] > 0.0 and he[1] > 0.0 else 0.0
             hx[i] = sh[i] = s
             ux[i] = su[i] = v
         return ne
     if fit == THREE_POINT:
-        return _three_point(xe, he, ue, limited, theta, hx, ux, sh, su)
+        return _three_point(xe, fe, he, ue, limited, theta, hx, ux, sh, su)
     fallbacks = gradients(xe, he, ue, 0, ne, radius, kind, alpha, hx, ux)
+    if separate:  # the fit of fe alone (every point is data for it)
+        spare = np.empty(ne)
+        gradients(xe, fe, fe, 0, ne, radius, kind, alpha, hx, spare)
     if limited:
-        _limit_all(xe, he, ue, theta, hx, ux, sh, su)
+        _limit_all(xe, fe, ue, theta, hx, ux, sh, su)
     else:
         for i in range(ne):
             sh[i] = hx[i]

@@ -48,11 +48,12 @@ import pmbench
 
 from . import advance as A
 from . import kernels as K
-from .front import place_fronts, place_fronts_mass
-from .initial import initial_particles
-from .massform import depth_from_mass
+from .bottom import bottom_points, bottom_table
+from .front import SHORE_SHARE, place_fronts, place_fronts_mass
+from .initial import initial_particles, shores_at_start
+from .massform import depth_from_mass, mass_cells
 from .mls import WEIGHTS
-from .reconstruct import dry_aware_linear
+from .reconstruct import dry_aware_linear, dry_aware_surface
 from .slopes import FITS, LIMITERS, THREE_POINT
 
 HISTORY_ROWS = 400
@@ -149,42 +150,53 @@ def step_arguments(case, p: dict) -> dict:
 
 
 def start(case, n: int, p: dict):
-    """``(x, h, u, m, s0)`` at t = 0, depths (mass form) and front nodes in place."""
+    """``(x, h, u, m, s0, bottom)`` at t = 0, depths (mass form) and front nodes in
+    place, and the bottom's table (:mod:`.bottom`; empty for a flat bottom)."""
     q = step_arguments(case, p)
-    x, h, u, m, s0 = initial_particles(case, n, float(p["grading"]), float(p["grading_rate"]), q["mass_form"])
-    if q["mass_form"]:
+    flat = case.system.flat(case.parameters)
+    x, h, u, m, s0 = initial_particles(case, n, float(p["grading"]), float(p["grading_rate"]),
+                                       q["mass_form"] and flat)
+    bottom = bottom_table(case, x[m > 0], n)
+    if not flat:  # nodes at the shorelines first, then the masses that hold the sampled depths there
+        x, h, u, m = shores_at_start(x, h, u, m, bottom)
+        if q["mass_form"]:
+            m = h * mass_cells(x, m, q["a"], q["b"], SHORE_SHARE)
+            depth_from_mass(x, m, h, q["a"], q["b"], SHORE_SHARE)
+        K.place_all_fronts(x, h, u, m, q["mass_form"], bottom)
+    elif q["mass_form"]:
         depth_from_mass(x, m, h, q["a"], q["b"])
         place_fronts_mass(x, h, u, m)
     else:
         place_fronts(x, h, u, m)
-    return x, h, u, m, s0
+    return x, h, u, m, s0, bottom
 
 
 def run(case, n: int, p: dict) -> pmbench.Result:
     q = step_arguments(case, p)
     a, b, g, mass_form = q["a"], q["b"], q["g"], q["mass_form"]
     t_end = float(case.run.t_end)
-    x, h, u, m, s0 = start(case, n, p)
-    step_args = (float(p["cfl"]), float(p["split"]) * s0) + tuple(q[k] for k in RK_ARGUMENTS)
+    x, h, u, m, s0, bottom = start(case, n, p)
+    sloped = bottom.shape[1] > 0
+    step_args = (float(p["cfl"]), float(p["split"]) * s0) + tuple(q[k] for k in RK_ARGUMENTS) + (bottom,)
     if np.count_nonzero(m > 0) < 3:
         return pmbench.Result(t=0.0, x=x, fields={"h": h, "u": u}, status="failed",
                               reason="fewer than 3 wet particles at t = 0")
     t, steps, particle_steps = 0.0, 0, 0
     counts = np.zeros(4, dtype=np.int64)  # linear fits, dropped / merged, inserted, split
-    inflow_m = inflow_p = 0.0
+    inflow_m = inflow_p = source_p = 0.0
     pending = np.zeros(2)  # lecture form: inflow mass not yet inserted at a, b
     rows = []
     mass0, mom0, pm0, pmu0 = K.totals(x, h, u, m, a, b)
     scale_p = float(np.sum(m * (np.abs(u) + np.sqrt(g * h)))) or 1.0
-    rows.append((0.0, mass0, mom0, 0.0, 0.0, pm0))
+    rows.append((0.0, mass0, mom0, 0.0, 0.0, pm0, 0.0))
     stride = None
     dt_floor = 0.0
     reason = ""
     while t < t_end:
         pmbench.check_time(t)
         count = len(x)
-        xn, hn, un, mn, dt, code, step_m, step_p, step_counts = A.advance(x, h, u, m, t, t_end, dt_floor, pending,
-                                                                          *step_args)
+        xn, hn, un, mn, dt, code, step_m, step_p, step_s, step_counts = A.advance(x, h, u, m, t, t_end, dt_floor,
+                                                                                  pending, *step_args)
         if stride is None:
             dt_floor = DT_COLLAPSE * dt
             stride = max(1, int(t_end / dt / HISTORY_ROWS)) if dt > 0 else 1
@@ -200,17 +212,21 @@ def run(case, n: int, p: dict) -> pmbench.Result:
         particle_steps += count
         inflow_m += step_m
         inflow_p += step_p
+        source_p += step_s
         counts += step_counts
         if code == A.FAILED_FEW_WET:
             reason = f"fewer than 3 wet particles left at t = {t:.6g}"
             break
         if steps % stride == 0 or t >= t_end:
             mass, mom, pm, _ = K.totals(x, h, u, m, a, b)
-            rows.append((t, mass, mom, inflow_m, inflow_p, pm))
+            rows.append((t, mass, mom, inflow_m, inflow_p, pm, source_p))
 
     events = {"inserted": int(counts[2]), "dropped": int(counts[1]), "split": int(counts[3]),
               "linear_fits": int(counts[0])}
-    history = pd.DataFrame(rows, columns=["t", "mass", "momentum", "inflow_mass", "inflow_momentum", "particle_mass"])
+    history = pd.DataFrame(rows, columns=["t", "mass", "momentum", "inflow_mass", "inflow_momentum", "particle_mass",
+                                          "source_momentum"])
+    if not sloped:  # conserved: no source to account for
+        history = history.drop(columns="source_momentum")
     events["particle_steps"] = particle_steps
     fields = {"h": h, "u": u}
     if reason:
@@ -218,15 +234,22 @@ def run(case, n: int, p: dict) -> pmbench.Result:
                               events=events, history=history, mass=m)
     mass, mom, pm, pmu = K.totals(x, h, u, m, a, b)
     lengths = K.cell_lengths(x, h, a, b)
+    cells = mass_cells(x, m, a, b, K.front_share(bottom))  # the cells the depths are the masses over
     stages = 2 if q["scheme"] == K.SSP_RK2 else 3
     diagnostics = {
         "drift_mass_integral": (mass - mass0 - inflow_m) / pm0,
         "drift_mass_particles": (pm - pm0 - inflow_m) / pm0,
-        "drift_momentum_particles": (pmu - pmu0 - inflow_p) / scale_p,
-        "mass_inconsistency": float(np.sum(np.abs(h * lengths - m)) / pm),
+        "drift_momentum_particles": (pmu - pmu0 - inflow_p - source_p) / scale_p,
+        "mass_inconsistency": float(np.sum(np.abs(h * cells - m)) / pm),
         "linear_fit_fraction": events["linear_fits"] / max(1, stages * particle_steps),
         "particles": float(len(x)),
     }
+    if sloped:
+        bp, bm = np.empty(len(x)), np.empty(max(len(x) - 1, 0))
+        bottom_points(bottom, x, bp, bm)
+        shown = dry_aware_surface(x, h, u, h + bp, lambda z: case.system.bottom_at(case.parameters, z),
+                                  bool(p["postprocess"]))
+    else:
+        shown = dry_aware_linear(x, h, u, bool(p["postprocess"]))
     return pmbench.Result(t=t, x=x, fields=fields, steps=steps, events=events, history=history,
-                          mass=m, volume=lengths, reconstructor=dry_aware_linear(x, h, u, bool(p["postprocess"])),
-                          diagnostics=diagnostics)
+                          mass=m, volume=lengths, reconstructor=shown, diagnostics=diagnostics)
