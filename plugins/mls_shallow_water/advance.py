@@ -54,7 +54,7 @@ def advance(x, h, u, m, t, t_end, dt_floor, pending, cfl, max_length, a, b, left
     step's net boundary inflow of mass and momentum, the momentum the bottom's
     force gave, and ``counts`` = (linear fits, dropped or merged, inserted, split)."""
     counts = np.zeros(4, dtype=np.int64)
-    dt, _ = K.time_step(x, h, u, g, cfl, nu, beta, kappa)
+    dt, _ = K.time_step(x, h, u, g, cfl, nu, beta, kappa, bottom.shape[1] > 0)
     if not dt > dt_floor:
         return x, h, u, m, dt, FAILED_COLLAPSE, 0.0, 0.0, 0.0, counts
     if t + dt >= t_end * (1.0 - 1e-14):
@@ -63,7 +63,7 @@ def advance(x, h, u, m, t, t_end, dt_floor, pending, cfl, max_length, a, b, left
     xn, hn, un, mn, fallbacks, step_inflow, source = K.rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta,
                                                                kappa, fit, radius, kind, alpha, ng, limit, theta,
                                                                pairwise, mass_form, scheme, bottom)
-    code = K.check_state(xn, hn, un, a, b, left_bc, right_bc)
+    code = K.check_state(xn, hn, un, mn, a, b, left_bc, right_bc)
     if code:
         return x, h, u, m, dt, code, 0.0, 0.0, 0.0, counts
     counts[0] = fallbacks

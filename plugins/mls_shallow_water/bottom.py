@@ -165,18 +165,31 @@ def extend_values(q, first, ne, left_bc, right_bc, reflective):
 
 
 @njit(cache=True)
-def cell_source(h_j, x_j, b_j, sigma, el, bl, er, br, g):
-    """``S_j = -g int_{e_-}^{e_+} H b' dx`` for the depth profile
-    ``H = h_j + b_j + sigma (x - x_j) - b(x)`` (module docstring), with the integral
-    of b over the cell by the parabola through ``(e_-, b_-)``, ``(x_j, b_j)``,
-    ``(e_+, b_+)``: then ``R D_+ + L D_- - I_j = D_+ (4R^2 - RL + L^2)/(6R) +
-    D_- (4L^2 - RL + R^2)/(6L)`` (for a linear bottom of slope beta both are
-    ``beta (R^2 - L^2)/2``, the exact ``int (x - x_j) b' dx``)."""
+def cell_source(h_j, eta_j, x_j, b_j, sigma, el, bl, er, br, m_j, g):
+    """``S_j = -g int_{e_-}^{e_+} H b' dx`` for the particle's depth profile
+    ``H = eta_j + sigma (x - x_j) - b(x)``, written as (module docstring)
+
+        S_j = (g/2) (h_+^2 - h_-^2) - g sigma_j W_j,
+
+    ``h_-+ = max(0, H(e_-+))`` the depths at the cell's edges as the interface
+    pressures take them, ``W_j = int H dx`` the water of the profile, with the
+    bottom over the cell the parabola through ``(e_-, b_-)``, ``(x_j, b_j)``,
+    ``(e_+, b_+)`` (exact for a quadratic bottom):
+    ``W_j = h_j V + sigma (R^2 - L^2)/2 - D_+ (2R^3 + 3LR^2 - L^3)/(6RV)
+    - D_- (2L^3 + 3RL^2 - R^3)/(6LV)``. W is kept within ``[0, 2 m_j]``: a
+    thin film's profile can hold more water than the particle has (a
+    linear surface over a curved bed), and its force must stay of the order of
+    its weight times the surface slope."""
     left = x_j - el
     right = er - x_j
+    vol = left + right
     dm = bl - b_j
     dp = br - b_j
     lr = left * right
-    moment = (dp * (4.0 * right * right - lr + left * left) / right
-              + dm * (4.0 * left * left - lr + right * right) / left) / 6.0
-    return -g * ((dp - dm) * (h_j - 0.5 * (dp + dm)) + sigma * moment)
+    water = (h_j * vol + 0.5 * sigma * (right - left) * vol
+             - dp * (2.0 * right * right * right + 3.0 * lr * right - left * left * left) / (6.0 * right * vol)
+             - dm * (2.0 * left * left * left + 3.0 * lr * left - right * right * right) / (6.0 * left * vol))
+    water = min(max(water, 0.0), 2.0 * m_j)
+    h_lo = max(eta_j - sigma * left - bl, 0.0)
+    h_hi = max(eta_j + sigma * right - br, 0.0)
+    return 0.5 * g * (h_hi * h_hi - h_lo * h_lo) - g * sigma * water

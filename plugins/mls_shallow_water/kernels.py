@@ -135,11 +135,13 @@ def extend(x, h, u, a, b, left_bc, right_bc, ng):
 
 @njit(cache=True)
 def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit, theta, pairwise,
-        mass_form, bottom, dx, dq, du):
+        mass_form, bottom, flux_cap, dx, dq, du):
     """Fill ``dx, dq, du`` with the time derivatives (``dq = dh/dt``, or ``dm/dt``
     with ``mass_form``; module docstring); returns the number of linear MLS
     fallbacks, in the mass form the mass flux into the domain, and the bottom's
-    total force ``sum_j S_j`` (0 on a flat bottom, an empty ``bottom`` table)."""
+    total force ``sum_j S_j`` (0 on a flat bottom, an empty ``bottom`` table).
+    ``flux_cap`` > 0 caps each pair's mass flux at ``flux_cap`` times the
+    donor's mass (:func:`_pair_rates`; 0: no cap)."""
     n = x.shape[0]
     xe, he, ue, first = extend(x, h, u, a, b, left_bc, right_bc, ng)
     ne = xe.shape[0]
@@ -179,7 +181,7 @@ def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, ki
             inflow -= h[n - 1] * u[n - 1]
     if nu > 0.0 or kappa > 0.0 or pairwise:
         _pair_rates(xe, ee, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, mass_form, sloped, bm, b_a,
-                    b_b, dq, du)
+                    b_b, flux_cap, dq, du)
     source = _bottom_forces(x, h, m, sh, first, a, b, b_a, b_b, bp, bm, g, pairwise, du) if sloped else 0.0
     for j in range(n):  # du held m du/dt
         if h[j] > 0.0:
@@ -213,7 +215,7 @@ def _bottom_forces(x, h, m, sh, first, a, b, b_a, b_b, bp, bm, g, pairwise, du):
             er = 0.5 * (x[j] + x[j + 1]) if wet else x[j + 1]
             br = bm[j] if wet else bp[j + 1]
         if pairwise:
-            force = cell_source(h[j], x[j], bp[j], sh[first + j], el, bl, er, br, g)
+            force = cell_source(h[j], h[j] + bp[j], x[j], bp[j], sh[first + j], el, bl, er, br, m[j], g)
             du[j] += force
         else:
             force = -g * m[j] * (br - bl) / (er - el)
@@ -223,12 +225,16 @@ def _bottom_forces(x, h, m, sh, first, a, b, b_a, b_b, bp, bm, g, pairwise, du):
 
 @njit(cache=True)
 def _pair_rates(xe, ee, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, mass_form, sloped, bm, b_a, b_b,
-                dq, du):
+                flux_cap, dq, du):
     """Add every pair's force (to ``du``, which holds ``m du/dt`` here) and mass
     exchange (to ``dq``) for the pairs with at least one particle (module
     docstring). The interface depths are the reconstructed surface ``ee`` (h on
     a flat bottom) less the bottom at the interface: ``bm`` between particles,
-    ``b_a``, ``b_b`` for a ghost pair (the cell edge at the domain end)."""
+    ``b_a``, ``b_b`` for a ghost pair (the cell edge at the domain end). With
+    ``flux_cap = 1/(2 dt)`` a pair's mass flux is at most ``flux_cap`` times its
+    donor's mass: a particle gives at most half its mass through each of its
+    two sides in a forward-Euler stage of length dt, so no mass goes negative
+    (each SSP stage is such a step)."""
     ne = xe.shape[0]
     lo = max(first - 1, 0)
     hi = min(first + n, ne - 1)  # pairs (k, k+1), k = lo .. hi - 1, one of them a particle
@@ -239,10 +245,13 @@ def _pair_rates(xe, ee, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwis
         if he[k] <= 0.0 or he[k + 1] <= 0.0:
             continue  # nothing across a front node (its pressure is zero)
         half = 0.5 * (xe[k + 1] - xe[k])
-        bf = 0.0
-        if sloped:
+        h_left = he[k] + half * sh[k]
+        h_right = he[k + 1] - half * sh[k + 1]
+        if sloped:  # the surface less the bottom, never below it (hydrostatic reconstruction)
             bf = b_a if k < first else (b_b if k + 1 >= first + n else bm[k - first])
-        force, flux = pair_force(ee[k] + half * sh[k] - bf, ee[k + 1] - half * sh[k + 1] - bf,
+            h_left = max(ee[k] + half * sh[k] - bf, 0.0)
+            h_right = max(ee[k + 1] - half * sh[k + 1] - bf, 0.0)
+        force, flux = pair_force(h_left, h_right,
                                  ue[k] + half * su[k], ue[k + 1] - half * su[k + 1],
                                  0.5 * (he[k] + he[k + 1]), 0.5 * (c_k + c_next), g, nu, beta, kappa, pairwise)
         left = k - first  # the pair's particles (a ghost or an array end has none)
@@ -250,6 +259,9 @@ def _pair_rates(xe, ee, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwis
         has_left = left >= 0 and k > 0
         has_right = right < n and k + 1 < ne - 1
         if mass_form and left >= 0 and right < n:  # particle-particle pairs exchange mass
+            if flux_cap > 0.0:
+                most = flux_cap * (m[right] if flux > 0.0 else m[left])
+                flux = min(max(flux, -most), most)
             carried = 0.5 * flux * (ue[k + 1] - ue[k])  # the mass moves at the pair's mean u
             if has_left:
                 dq[left] += flux
@@ -319,14 +331,15 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
     kq2 = np.empty(n)
     ku2 = np.empty(n)
     q = m if mass_form else h
+    cap = 0.5 / dt if bottom.shape[1] > 0 and dt > 0.0 else 0.0  # positive masses over a bottom (_pair_rates)
     fb, f1, s1 = rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
-                     theta, pairwise, mass_form, bottom, kx1, kq1, ku1)
+                     theta, pairwise, mass_form, bottom, cap, kx1, kq1, ku1)
     x1 = x + dt * kx1
     q1 = q + dt * kq1
     u1 = u + dt * ku1
     h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom)
     fb2, f2, s2 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng,
-                      limit, theta, pairwise, mass_form, bottom, kx2, kq2, ku2)
+                      limit, theta, pairwise, mass_form, bottom, cap, kx2, kq2, ku2)
     fb += fb2
     w = 0.5 if scheme == SSP_RK2 else 0.25
     x1 = np.empty(n)
@@ -343,7 +356,7 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
     if scheme == SSP_RK2:
         return x1, h1, u1, m1, fb, 0.5 * dt * (f1 + f2), 0.5 * dt * (s1 + s2)
     fb3, f3, s3 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng,
-                      limit, theta, pairwise, mass_form, bottom, kx2, kq2, ku2)
+                      limit, theta, pairwise, mass_form, bottom, cap, kx2, kq2, ku2)
     fb += fb3
     x1 = np.empty(n)
     q1 = np.empty(n)
@@ -357,14 +370,17 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
 
 
 @njit(cache=True)
-def time_step(x, h, u, g, cfl, nu, beta, kappa):
+def time_step(x, h, u, g, cfl, nu, beta, kappa, placed_nodes=False):
     """``(dt, j)``: the step and the particle that limits it,
 
         dt = cfl min_j s_j / w_j,   w_j = max(c_j + |du_j|, 2 nu (c_j + 2 beta |du_j|), 2 kappa c_j),
 
     ``s_j`` the smaller of the particle's gaps, ``c_j = sqrt(g h_j)``, ``|du_j|``
     its larger velocity jump to a neighbour; at the two end particles
-    ``|u_j| + c_j`` takes the place of ``c_j + |du_j|``. dt = 0 for a degenerate gap.
+    ``|u_j| + c_j`` takes the place of ``c_j + |du_j|``, except (with
+    ``placed_nodes``, over a bottom) at a front node, which is placed with its
+    wet neighbour at every stage and needs no step of its own. dt = 0 for a
+    degenerate gap.
 
     Why these speeds. The particles move with the fluid, so what limits the
     step is Galilean invariant: the waves run at c relative to the particles,
@@ -398,7 +414,8 @@ def time_step(x, h, u, g, cfl, nu, beta, kappa):
         if not s > 0.0:
             return 0.0, j
         c = math.sqrt(g * max(h[j], 0.0))
-        w = abs(u[j]) + c if j == 0 or j == n - 1 else c + jump
+        end = (j == 0 or j == n - 1) and not (placed_nodes and h[j] <= 0.0)
+        w = abs(u[j]) + c if end else c + jump
         w = max(w, 2.0 * nu * (c + 2.0 * beta * jump), 2.0 * kappa * c)
         if w > 0.0 and cfl * s / w < best:
             best = cfl * s / w
@@ -407,15 +424,16 @@ def time_step(x, h, u, g, cfl, nu, beta, kappa):
 
 
 @njit(cache=True)
-def check_state(x, h, u, a, b, left_bc, right_bc):
-    """0 if the state is admissible, else a code: 1 non-finite, 2 negative depth,
-    3 particles out of order (crossed), 4 through a wall."""
+def check_state(x, h, u, m, a, b, left_bc, right_bc):
+    """0 if the state is admissible, else a code: 1 non-finite, 2 negative depth
+    (or mass: in the mass form a negative mass would give h = 0 and pass for a
+    front node), 3 particles out of order (crossed), 4 through a wall."""
     n = x.shape[0]
     for j in range(n):
         if not (math.isfinite(x[j]) and math.isfinite(h[j]) and math.isfinite(u[j])):
             return 1
     for j in range(n):
-        if h[j] < 0.0:
+        if h[j] < 0.0 or m[j] < 0.0:
             return 2
     for j in range(n - 1):
         if not x[j + 1] > x[j]:
