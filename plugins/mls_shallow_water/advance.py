@@ -13,7 +13,12 @@ ends, splits), in the order
    inflow); lecture form, drop particles that left and insert inflow
    particles carrying the mass that came in (trapezoidal in time);
 4. splits of stretched particles, then the depths from the masses (mass form)
-   and the front nodes.
+   and the front nodes (shorelines over a bottom).
+
+Over a bottom (a non-empty table ``bottom``, :mod:`.bottom`) the step also
+returns the momentum the bottom's force gave (``sum_j S_j`` with the
+Runge-Kutta weights), and the front nodes, placed with their wet neighbours,
+do not limit the step.
 
 On a failure the state before the step is returned with the failure code
 (``FAILED_*``, or a :func:`.kernels.check_state` code). One call instead of
@@ -89,9 +94,9 @@ def advance(x, h, u, m, t, t_end, dt_floor, pending, cfl, max_length, a, b, left
     counts[3] = k
     if mass_form:  # merges, insertions and splits change the cells
         depth_from_mass(xn, mn, hn, a, b, K.front_share(bottom))
-        K.place_all_fronts(xn, hn, un, mn, True, bottom)
+        K.place_all_fronts(xn, hn, un, mn, True, bottom, g)
     elif k:
-        K.place_all_fronts(xn, hn, un, mn, False, bottom)
+        K.place_all_fronts(xn, hn, un, mn, False, bottom, g)
     if _wet_count(mn) < 3:
         return xn, hn, un, mn, dt, FAILED_FEW_WET, inflow_m, inflow_p, source, counts
     return xn, hn, un, mn, dt, 0, inflow_m, inflow_p, source, counts

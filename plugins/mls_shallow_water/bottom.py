@@ -79,6 +79,7 @@ import numpy as np
 from numba import njit
 
 TABLE_PER_PARTICLE = 4  # uniform table nodes per initial mean spacing
+FORCE_BOUND = 4.0  # the bottom's force on a particle at most this times its weight along the bottom
 
 
 def bottom_table(case, x_wet, n: int) -> np.ndarray:
@@ -165,31 +166,28 @@ def extend_values(q, first, ne, left_bc, right_bc, reflective):
 
 
 @njit(cache=True)
-def cell_source(h_j, eta_j, x_j, b_j, sigma, el, bl, er, br, m_j, g):
+def cell_source(h_j, x_j, b_j, sigma, el, bl, er, br, m_j, g):
     """``S_j = -g int_{e_-}^{e_+} H b' dx`` for the particle's depth profile
-    ``H = eta_j + sigma (x - x_j) - b(x)``, written as (module docstring)
+    ``H = h_j + sigma (x - x_j) - (b(x) - b_j)`` (module docstring), the bottom over
+    the cell the parabola through ``(e_-, b_-)``, ``(x_j, b_j)``, ``(e_+, b_+)``
+    (exact for a quadratic bottom): then ``R D_+ + L D_- - I_j = D_+ (4R^2 - RL +
+    L^2)/(6R) + D_- (4L^2 - RL + R^2)/(6L)`` (for a linear bottom of slope beta
+    both are ``beta (R^2 - L^2)/2``, the exact ``int (x - x_j) b' dx``).
 
-        S_j = (g/2) (h_+^2 - h_-^2) - g sigma_j W_j,
-
-    ``h_-+ = max(0, H(e_-+))`` the depths at the cell's edges as the interface
-    pressures take them, ``W_j = int H dx`` the water of the profile, with the
-    bottom over the cell the parabola through ``(e_-, b_-)``, ``(x_j, b_j)``,
-    ``(e_+, b_+)`` (exact for a quadratic bottom):
-    ``W_j = h_j V + sigma (R^2 - L^2)/2 - D_+ (2R^3 + 3LR^2 - L^3)/(6RV)
-    - D_- (2L^3 + 3RL^2 - R^3)/(6LV)``. W is kept within ``[0, 2 m_j]``: a
-    thin film's profile can hold more water than the particle has (a
-    linear surface over a curved bed), and its force must stay of the order of
-    its weight times the surface slope."""
+    Every term is a bottom difference, so S vanishes exactly where the bottom is
+    flat. It is kept within ``FORCE_BOUND g m_j |b_+ - b_-| / (e_+ - e_-)``: a
+    thin film's profile over a curved bed can hold far more (or less) water
+    than the particle has, and its force must stay of the order of its weight
+    along the bottom (the bound is 4: a lake at rest needs up to
+    ``(h_+ + h_-)/2 / h_j`` times the weight, below 2 away from shorelines and
+    below 3 at a shore a quarter gap or more away, :func:`.front.shore_distance`)."""
     left = x_j - el
     right = er - x_j
-    vol = left + right
     dm = bl - b_j
     dp = br - b_j
     lr = left * right
-    water = (h_j * vol + 0.5 * sigma * (right - left) * vol
-             - dp * (2.0 * right * right * right + 3.0 * lr * right - left * left * left) / (6.0 * right * vol)
-             - dm * (2.0 * left * left * left + 3.0 * lr * left - right * right * right) / (6.0 * left * vol))
-    water = min(max(water, 0.0), 2.0 * m_j)
-    h_lo = max(eta_j - sigma * left - bl, 0.0)
-    h_hi = max(eta_j + sigma * right - br, 0.0)
-    return 0.5 * g * (h_hi * h_hi - h_lo * h_lo) - g * sigma * water
+    moment = (dp * (4.0 * right * right - lr + left * left) / right
+              + dm * (4.0 * left * left - lr + right * right) / left) / 6.0
+    force = -g * ((dp - dm) * (h_j - 0.5 * (dp + dm)) + sigma * moment)
+    most = FORCE_BOUND * g * m_j * abs(dp - dm) / (left + right)
+    return min(max(force, -most), most)

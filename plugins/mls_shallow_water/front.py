@@ -33,6 +33,21 @@ the water of N's cell (zero pressure at the node), as it is for every other
 particle. (Keeping the mirrored cell ``V_N = d`` instead makes N's depth
 too large at a thin tip, and the tip runs ahead of the exact front by 3-4%
 of its travel at n = 1600-3200, growing with n.)
+
+Over a bottom (:func:`place_fronts_on_bottom`) a front is a shoreline: the
+node goes where the line through the free surface of the last two wet
+particles meets the bottom, ``eta_N + s (eta_N - eta_{N-1})/d = b(x_N + s)``
+(:func:`shore_distance`). At a shoreline with a finite surface slope the
+depth vanishes linearly (a lake's, Thacker's; the celerity line of the flat
+bed, right for the Ritter fan's quadratic tip, would put a lake's shore too
+far out), and the line through two points of a planar surface is the
+surface: for a lake at rest the node is at ``b = eta0``, for Thacker's lens at
+its exact shoreline. The depth profile from N to the node is then linear,
+so N's mass cell reaches half-way to the node (:data:`SHORE_SHARE`): its
+linear profile holds ``m_N`` and the integral of the linear field equals
+``sum m`` exactly. The node and N's depth are found together (mass form),
+kept in ``[d/4, 4 d]``; where the depth line does not fall (a level dam at
+t = 0) the node stays.
 """
 
 from __future__ import annotations
@@ -172,59 +187,68 @@ def place_fronts_mass(x, h, u, m):
 
 # --- shorelines over a bottom ---------------------------------------------------------
 
-SHORE_SHARE = 0.5  # over a bottom: the last wet particle's cell reaches half-way to its node
+SHORE_SHARE = 1.0  # over a bottom, as on a flat bed: the last wet particle's cell reaches its node
 ROOT_ITERATIONS = 60
+CAP = 4.0  # a node at most this many gaps beyond its particle, as on a flat bed
+FAN_FROM = 0.75  # fan_weight's ramp starts here (a fan has r = 2, water moving as a whole 0)
+LEVEL = 1e-9  # a relative fall of the extrapolated depth below this is none (a level dam over a slope)
 
 
 @njit(cache=True)
 def _shore_depth(d, s, h_n, m_n, coupled):
     """The last wet particle's depth with its node at distance s: fixed, or (mass
-    form) ``m_N / (d/2 + s/2)``, the depth whose linear profile to the node holds m_N."""
+    form) its mass over its cell, ``m_N / (d/2 + s)``."""
     return m_n / (0.5 * d + SHORE_SHARE * s) if coupled else h_n
 
 
-@njit(cache=True)
-def _shore_residual(d, s, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom):
-    """``H(s)``: the depth at distance s beyond the last wet particle on the line
-    through the last two surface values, ``eta_N + s (eta_N - eta_in)/d - b(x_N + side s)``."""
-    eta_n = _shore_depth(d, s, h_n, m_n, coupled) + b_n
-    return eta_n + s * (eta_n - eta_in) / d - bottom_at(bottom, x_n + side * s)
+SURFACE_LINE, CELERITY_LINE = 0, 1
 
 
 @njit(cache=True)
-def shore_distance(d, eta_in, x_n, b_n, side, h_n, m_n, s_now, coupled, bottom, lo, hi):
-    """Distance s in ``[lo, hi]`` from the last wet particle N (at x_N, bottom b_N,
-    the dry side towards ``side``) to its shoreline over a bottom: where the line
-    through the surface ``eta_in`` of its wet neighbour (d behind) and its own
-    surface ``eta_N`` meets the bottom, ``H(s) = 0`` (:func:`_shore_residual`).
+def _shore_residual(rule, d, s, h_in, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom):
+    """Positive while the rule's line has not reached the shore at distance s
+    beyond the last wet particle N: ``SURFACE_LINE``, the depth
+    ``eta_N + s (eta_N - eta_in)/d - b(x_N + side s)`` on the line through the
+    last two surface values; ``CELERITY_LINE``, ``d c_N - s (c_in - c_N)`` with
+    ``c = sqrt(h)`` (the celerity line through the last two depths reaches zero
+    beyond s while it is positive)."""
+    h_s = _shore_depth(d, s, h_n, m_n, coupled)
+    if rule == CELERITY_LINE:
+        c_s = math.sqrt(h_s)
+        return d * c_s - s * (math.sqrt(max(h_in, 0.0)) - c_s)
+    eta_s = h_s + b_n
+    return eta_s + s * (eta_s - eta_in) / d - bottom_at(bottom, x_n + side * s)
 
-    The line is the surface's, not the celerity's: at a shoreline with a finite
-    surface slope (a lake's, Thacker's) the depth vanishes linearly, and the
-    line through two points of a planar surface is that surface. With
-    ``coupled`` (mass form) N's depth is its mass over its cell, which depends on
-    s (:func:`_shore_depth`), and the root is found for both together (false
-    position, Illinois: bracketing, to round-off in about ten evaluations). Where the depth line does not fall at the current distance
-    ``s_now`` (the surface at least as steep as the bottom towards the dry side:
-    a level dam at t = 0, nothing to extrapolate) s_now is kept; where it
-    falls but reaches the bottom beyond hi, or before lo, s is the bound."""
+
+@njit(cache=True)
+def _shore_root(rule, d, h_in, eta_in, x_n, b_n, side, h_n, m_n, s_now, coupled, bottom, lo, hi):
+    """The rule's shore distance in ``[lo, hi]`` (a bound where the root is beyond it),
+    by the Illinois variant of false position (bracketing; to round-off in about
+    ten evaluations); where the line does not fall at the node's present
+    distance ``s_now`` (up to ``LEVEL``: a level dam at t = 0) there is nothing to
+    extrapolate, and the cell is the symmetric one, s = d/2, as on a flat bed."""
     s_now = min(max(s_now, lo), hi)
     h_now = _shore_depth(d, s_now, h_n, m_n, coupled)
-    if _shore_residual(d, s_now, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom) >= h_now:
-        return s_now
-    g_lo = _shore_residual(d, lo, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom)
+    if rule == CELERITY_LINE:
+        falls = h_now < (1.0 - LEVEL) * h_in
+    else:
+        falls = _shore_residual(rule, d, s_now, h_in, eta_in, x_n, b_n, side, h_n, m_n, coupled,
+                                bottom) < (1.0 - LEVEL) * h_now
+    if not falls:
+        return min(max(0.5 * d, lo), hi)
+    g_lo = _shore_residual(rule, d, lo, h_in, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom)
     if g_lo <= 0.0:
         return lo
-    g_hi = _shore_residual(d, hi, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom)
+    g_hi = _shore_residual(rule, d, hi, h_in, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom)
     if g_hi >= 0.0:
         return hi
-    # the Illinois variant of false position: bracketing, superlinear (about 10 evaluations to round-off)
     s = lo
     kept = 0
     for _ in range(ROOT_ITERATIONS):
         s = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
         if not lo < s < hi:
             s = 0.5 * (lo + hi)
-        g_s = _shore_residual(d, s, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom)
+        g_s = _shore_residual(rule, d, s, h_in, eta_in, x_n, b_n, side, h_n, m_n, coupled, bottom)
         if g_s > 0.0:
             lo, g_lo = s, g_s
             if kept > 0:
@@ -243,9 +267,74 @@ def shore_distance(d, eta_in, x_n, b_n, side, h_n, m_n, s_now, coupled, bottom, 
 
 
 @njit(cache=True)
-def place_fronts_on_bottom(x, h, u, m, bottom, mass_form):
+def fan_weight(du, c_in, c_n):
+    """How much the last two wet particles look like the tip of a dam-break fan
+    (0: not at all, 1: fully) from ``r = du / (c_in - c_N)``, ``du`` the velocity
+    gain towards the dry side: in a fan running into a dry bed (Ritter's, or
+    over a slope, where the C+ invariant ``u + 2c`` changes only with time)
+    ``du = -2 dc``, so r = 2; water at rest or moving as a whole (a lake,
+    Thacker's lens) has r = 0. The weight ramps from r = 3/4 to r = 7/4."""
+    dc = c_in - c_n
+    if not dc > 0.0:
+        return 0.0
+    return min(max(du / dc - FAN_FROM, 0.0), 1.0)
+
+
+@njit(cache=True)
+def shore_distance(d, h_in, eta_in, u_in, x_n, b_n, side, h_n, u_n, m_n, s_now, coupled, bottom, lo, hi, g):
+    """Distance s in ``[lo, hi]`` from the last wet particle N (at x_N, bottom b_N,
+    velocity u_N, the dry side towards ``side``) to its shoreline over a bottom,
+    from its wet neighbour d behind (depth ``h_in``, surface ``eta_in``, velocity
+    ``u_in``) and itself. Two extrapolations (:func:`_shore_root`):
+
+    * ``SURFACE_LINE``: where the line through the last two surface values meets
+      the bottom: the line through the last two depths carried over a bottom,
+      exact for a level or a planar surface, so a lake's shore is where its
+      level meets the bottom and Thacker's where his plane does (a finite
+      surface slope at the shore: the depth vanishes linearly);
+    * ``CELERITY_LINE``: the flat bed's rule, where the line through the last two
+      celerities reaches zero: the tip of a dam-break fan, whose celerity is
+      linear (the depth vanishes quadratically).
+
+    Each is wrong for the other's water (the celerity line puts a lake's shore
+    too far out; the surface line puts a fan's tip too close, and a front
+    particle too deep then runs ahead of the exact front, by half of its
+    travel at n = 1600 on a dam break onto a dry bed), so they are blended by
+    how fan-like the last two particles are (:func:`fan_weight`): the surface
+    line alone for a lake or Thacker's lens, the celerity line alone in a fan.
+    With ``coupled`` (mass form) N's depth is its mass over its cell, which
+    depends on s (:func:`_shore_depth`), and each root is found for both together."""
+    w = fan_weight(side * (u_n - u_in), math.sqrt(g * max(h_in, 0.0)), math.sqrt(g * max(h_n, 0.0)))
+    s = 0.0
+    if w < 1.0:
+        s = (1.0 - w) * _shore_root(SURFACE_LINE, d, h_in, eta_in, x_n, b_n, side, h_n, m_n, s_now, coupled,
+                                    bottom, lo, hi)
+    if w > 0.0:
+        s += w * _shore_root(CELERITY_LINE, d, h_in, eta_in, x_n, b_n, side, h_n, m_n, s_now, coupled, bottom,
+                             lo, hi)
+    return s
+
+
+@njit(cache=True)
+def node_distance(x, h, u, m, k, side, s_now, bottom, coupled, lo_share, hi_share, g):
+    """``(s, d)``: the shore distance of the last wet particle k (the dry side
+    towards ``side``, its node now ``s_now`` away) by :func:`shore_distance`
+    within ``[lo_share d, hi_share d]``; ``s = -1`` if k has no wet neighbour."""
+    n = x.shape[0]
+    inner = k - int(side)
+    if not (0 <= inner < n and m[inner] > 0.0):
+        return -1.0, 0.0
+    d = abs(x[k] - x[inner])
+    eta_in = h[inner] + bottom_at(bottom, x[inner])
+    s = shore_distance(d, h[inner], eta_in, u[inner], x[k], bottom_at(bottom, x[k]), side, h[k], u[k], m[k], s_now,
+                       coupled, bottom, lo_share * d, hi_share * d, g)
+    return s, d
+
+
+@njit(cache=True)
+def place_fronts_on_bottom(x, h, u, m, bottom, mass_form, g):
     """Over a bottom: put every front node at the shoreline of its wet neighbour
-    (:func:`shore_distance`, kept within ``[d/4, 4 d]`` as on a flat bed), and in
+    (:func:`node_distance`, kept within ``[d/4, 4 d]`` as on a flat bed), and in
     the mass form set that particle's depth to its mass over its cell; the node's
     velocity is the linear extrapolation of the last two, as on a flat bed."""
     n = x.shape[0]
@@ -255,22 +344,16 @@ def place_fronts_on_bottom(x, h, u, m, bottom, mass_form):
         if j >= 1 and m[j - 1] > 0.0:  # water on the left, dry to the right
             k = j - 1
             side = 1.0
-            inner = j - 2
         elif j + 1 < n and m[j + 1] > 0.0:
             k = j + 1
             side = -1.0
-            inner = j + 2
         else:
             continue
-        if 0 <= inner < n and m[inner] > 0.0:
-            d = abs(x[k] - x[inner])
-            b_n = bottom_at(bottom, x[k])
-            eta_in = h[inner] + bottom_at(bottom, x[inner])
-            s = shore_distance(d, eta_in, x[k], b_n, side, h[k], m[k], abs(x[j] - x[k]), mass_form, bottom,
-                               FLOOR * d, 4.0 * d)
+        s, d = node_distance(x, h, u, m, k, side, abs(x[j] - x[k]), bottom, mass_form, FLOOR, CAP, g)
+        if s >= 0.0:
             x[j] = x[k] + side * s
             if mass_form:
                 h[k] = _shore_depth(d, s, h[k], m[k], True)
-            u[j] = u[k] + (u[k] - u[inner]) * s / d
+            u[j] = u[k] + (u[k] - u[k - int(side)]) * s / d
         else:
             u[j] = u[k]

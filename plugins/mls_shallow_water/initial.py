@@ -55,8 +55,9 @@ import math
 
 import numpy as np
 
-from .bottom import bottom_at
-from .front import FLOOR, shore_distance
+from .front import FLOOR, node_distance
+
+CLIFF = 1.5  # at t = 0 a shore farther than this many gaps is a cliff (the next particle was dry)
 from .massform import mass_cells
 
 
@@ -177,10 +178,13 @@ def initial_particles(case, n: int, ratio: float = 1.0, rate: float = 0.0, mass_
     return xs, hs, us, ms, (b - a) / n
 
 
-def shores_at_start(x, h, u, m, bottom):
+def shores_at_start(x, h, u, m, bottom, g):
     """Over a bottom (its table): every front node moved to the shoreline of the
-    sampled data (module docstring), dropping last wet particles closer than
-    ``FLOOR`` gaps to it; returns the arrays."""
+    sampled data (module docstring; :func:`.front.node_distance` with the
+    sampled depths), dropping last wet particles closer than ``FLOOR`` gaps to
+    it; where no shore lies within ``CLIFF`` gaps (the data were dry there) the
+    water ends in a cliff, a dam, and the node stays at the cell edge.
+    Returns the arrays."""
     while True:
         for j in np.flatnonzero(m <= 0.0):
             if j >= 1 and m[j - 1] > 0.0:
@@ -189,18 +193,17 @@ def shores_at_start(x, h, u, m, bottom):
                 k, side = j + 1, -1.0
             else:
                 continue
-            inner = k - int(side)
-            if not (0 <= inner < len(x) and m[inner] > 0.0):
+            s_edge = abs(x[j] - x[k])
+            s, d = node_distance(x, h, u, m, k, side, s_edge, bottom, False, 0.0, CLIFF, g)
+            if s < 0.0:
                 continue
-            d = abs(x[k] - x[inner])
-            eta_in = h[inner] + bottom_at(bottom, x[inner])
-            s = shore_distance(d, eta_in, x[k], bottom_at(bottom, x[k]), side, h[k], m[k], abs(x[j] - x[k]), False,
-                               bottom, 0.0, 4.0 * d)
+            if s >= CLIFF * d:  # no shore before the dry data: the water ends in a cliff (a dam) at its cell edge
+                s = s_edge
             if s < FLOOR * d:
                 keep = np.arange(len(x)) != k
                 x, h, u, m = (np.ascontiguousarray(v[keep]) for v in (x, h, u, m))
                 break
             x[j] = x[k] + side * s
-            u[j] = u[k] + (u[k] - u[inner]) * s / d
+            u[j] = u[k] + (u[k] - u[k - int(side)]) * s / d
         else:
             return x, h, u, m

@@ -1,4 +1,4 @@
-"""The numba kernels of one time step: ghosts, right-hand side, Runge-Kutta, step size, checks.
+"""The numba kernels of one time step: ghosts, right-hand side, Runge-Kutta (step size and checks: :mod:`.balance`).
 
 Particles sorted by x carry ``x_j``, ``u_j``, a depth ``h_j`` and a mass ``m_j``.
 With ``u_x``, ``h_x`` from the moving-least-squares fits (:mod:`.slopes`) over the
@@ -63,6 +63,19 @@ The pairs (ghost, end particle) carry the boundary pressure and dissipation;
 in the mass form they exchange no mass (the boundary flux does that). The
 pair loop (:func:`_pair_rates`) accumulates ``m du/dt`` and divides once per
 particle at the end of :func:`rhs`.
+
+Over a bottom b(x) (a non-empty ``bottom`` table, :mod:`.bottom`) the fits and
+the interface reconstructions are those of the free surface ``eta = h + b``
+(the ghosts carry the surface of the particles they copy), the interface
+depths are the surface less the bottom there, never below 0, and each
+particle's water feels the bottom's force ``S_j`` (:func:`_bottom_forces`,
+:func:`.bottom.cell_source`): the pressures and the sources cancel exactly
+for a lake at rest (the argument is in :mod:`.bottom`). The lecture momentum
+form's ``-g h_x`` becomes ``-g eta_x``. The fronts are shorelines
+(:func:`place_all_fronts`), and each pair's mass flux is capped so that no
+mass goes negative (:func:`_pair_rates`). ``sum m u`` then changes by the ends
+and by ``sum_j S_j``, which :func:`rk_step` integrates with the Runge-Kutta
+weights for the history's ``source_momentum``.
 """
 
 from __future__ import annotations
@@ -72,13 +85,13 @@ import math
 import numpy as np
 from numba import njit
 
+from .balance import OUTFLOW, REFLECTIVE, boundary_flux, cell_lengths, check_state, time_step, totals  # noqa: F401
 from .bottom import bottom_at, bottom_points, cell_source, extend_values
 from .front import SHORE_SHARE, place_fronts, place_fronts_mass, place_fronts_on_bottom
 from .massform import depth_from_mass
 from .pairs import pair_force
 from .slopes import slopes, slopes_of
 
-OUTFLOW, REFLECTIVE = 0, 1
 SSP_RK2, SSP_RK3 = 2, 3
 
 
@@ -215,7 +228,7 @@ def _bottom_forces(x, h, m, sh, first, a, b, b_a, b_b, bp, bm, g, pairwise, du):
             er = 0.5 * (x[j] + x[j + 1]) if wet else x[j + 1]
             br = bm[j] if wet else bp[j + 1]
         if pairwise:
-            force = cell_source(h[j], h[j] + bp[j], x[j], bp[j], sh[first + j], el, bl, er, br, m[j], g)
+            force = cell_source(h[j], x[j], bp[j], sh[first + j], el, bl, er, br, m[j], g)
             du[j] += force
         else:
             force = -g * m[j] * (br - bl) / (er - el)
@@ -281,11 +294,11 @@ def _pair_rates(xe, ee, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwis
 
 
 @njit(cache=True)
-def place_all_fronts(x, h, u, m, mass_form, bottom):
+def place_all_fronts(x, h, u, m, mass_form, bottom, g):
     """The front nodes' rule: over a bottom the shoreline (:func:`.front.place_fronts_on_bottom`),
     on a flat bed the celerity line (mass form or not)."""
     if bottom.shape[1] > 0:
-        place_fronts_on_bottom(x, h, u, m, bottom, mass_form)
+        place_fronts_on_bottom(x, h, u, m, bottom, mass_form, g)
     elif mass_form:
         place_fronts_mass(x, h, u, m)
     else:
@@ -299,15 +312,15 @@ def front_share(bottom):
 
 
 @njit(cache=True)
-def _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom):
+def _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom, g):
     """``(h1, m1)`` after a stage from the integrated q1 (h, or m with
     ``mass_form``: the depth then from the masses), front nodes placed."""
     if mass_form:
         h1 = np.empty_like(q1)
         depth_from_mass(x1, q1, h1, a, b, front_share(bottom))
-        place_all_fronts(x1, h1, u1, q1, True, bottom)
+        place_all_fronts(x1, h1, u1, q1, True, bottom, g)
         return h1, q1
-    place_all_fronts(x1, q1, u1, m, False, bottom)
+    place_all_fronts(x1, q1, u1, m, False, bottom, g)
     return q1, m
 
 
@@ -337,7 +350,7 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
     x1 = x + dt * kx1
     q1 = q + dt * kq1
     u1 = u + dt * ku1
-    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom)
+    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom, g)
     fb2, f2, s2 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng,
                       limit, theta, pairwise, mass_form, bottom, cap, kx2, kq2, ku2)
     fb += fb2
@@ -352,7 +365,7 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
         x1[j] = x[j] + w * dt * kx1[j]
         q1[j] = q[j] + w * dt * kq1[j]
         u1[j] = u[j] + w * dt * ku1[j]
-    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom)
+    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom, g)
     if scheme == SSP_RK2:
         return x1, h1, u1, m1, fb, 0.5 * dt * (f1 + f2), 0.5 * dt * (s1 + s2)
     fb3, f3, s3 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng,
@@ -365,149 +378,5 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
         x1[j] = x[j] + dt * (kx1[j] + 4.0 * kx2[j]) / 6.0
         q1[j] = q[j] + dt * (kq1[j] + 4.0 * kq2[j]) / 6.0
         u1[j] = u[j] + dt * (ku1[j] + 4.0 * ku2[j]) / 6.0
-    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom)
+    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom, g)
     return x1, h1, u1, m1, fb, dt * (f1 + f2 + 4.0 * f3) / 6.0, dt * (s1 + s2 + 4.0 * s3) / 6.0
-
-
-@njit(cache=True)
-def time_step(x, h, u, g, cfl, nu, beta, kappa, placed_nodes=False):
-    """``(dt, j)``: the step and the particle that limits it,
-
-        dt = cfl min_j s_j / w_j,   w_j = max(c_j + |du_j|, 2 nu (c_j + 2 beta |du_j|), 2 kappa c_j),
-
-    ``s_j`` the smaller of the particle's gaps, ``c_j = sqrt(g h_j)``, ``|du_j|``
-    its larger velocity jump to a neighbour; at the two end particles
-    ``|u_j| + c_j`` takes the place of ``c_j + |du_j|``, except (with
-    ``placed_nodes``, over a bottom) at a front node, which is placed with its
-    wet neighbour at every stage and needs no step of its own. dt = 0 for a
-    degenerate gap.
-
-    Why these speeds. The particles move with the fluid, so what limits the
-    step is Galilean invariant: the waves run at c relative to the particles,
-    and neighbours close in at |du|, which cfl < 1 keeps below one gap per step.
-    Only the end particles see the absolute velocity: the open-end management
-    expects an end particle to move by less than a gap per step, and at a wall
-    its distance to the wall is about half a gap (for subcritical flow |u| < c,
-    cfl < 1 keeps it inside). The dissipative pair terms: on the grid-scale
-    mode the limiter zeroes the slopes and the centred acoustic terms vanish,
-    so u and h decouple and damp at the rates ``4 nu (c + 2 beta |du|) / s`` (Pi,
-    the quadratic term linearised) and ``4 kappa c / s`` (F); the larger of the
-    two, not their sum, is the eigenvalue, and ``w`` makes it ``2 w / s``, inside
-    the negative real interval of SSP-RK3 (2.51) / SSP-RK2 (2) for cfl <= 1.25 / 1.
-    Over all modes, linearised on uniform particles (eigenvalues
-    ``(c dt / s) (-4 nu sin^2(theta/2) +- i sqrt(sin^2 theta (3/2 - cos(theta)/2)))``
-    for nu = kappa), SSP-RK3 is stable up to ``c dt / s`` = 1.19 with the Rusanov
-    values nu = kappa = 1/2 and 1.39 without dissipation; SSP-RK2 up to 1.0,
-    and not at all without dissipation."""
-    n = x.shape[0]
-    best = np.inf
-    which = 0
-    for j in range(n):
-        s = np.inf
-        jump = 0.0
-        if j > 0:
-            s = x[j] - x[j - 1]
-            jump = abs(u[j] - u[j - 1])
-        if j + 1 < n:
-            s = min(s, x[j + 1] - x[j])
-            jump = max(jump, abs(u[j + 1] - u[j]))
-        if not s > 0.0:
-            return 0.0, j
-        c = math.sqrt(g * max(h[j], 0.0))
-        end = (j == 0 or j == n - 1) and not (placed_nodes and h[j] <= 0.0)
-        w = abs(u[j]) + c if end else c + jump
-        w = max(w, 2.0 * nu * (c + 2.0 * beta * jump), 2.0 * kappa * c)
-        if w > 0.0 and cfl * s / w < best:
-            best = cfl * s / w
-            which = j
-    return best, which
-
-
-@njit(cache=True)
-def check_state(x, h, u, m, a, b, left_bc, right_bc):
-    """0 if the state is admissible, else a code: 1 non-finite, 2 negative depth
-    (or mass: in the mass form a negative mass would give h = 0 and pass for a
-    front node), 3 particles out of order (crossed), 4 through a wall."""
-    n = x.shape[0]
-    for j in range(n):
-        if not (math.isfinite(x[j]) and math.isfinite(h[j]) and math.isfinite(u[j])):
-            return 1
-    for j in range(n):
-        if h[j] < 0.0 or m[j] < 0.0:
-            return 2
-    for j in range(n - 1):
-        if not x[j + 1] > x[j]:
-            return 3
-    if left_bc == REFLECTIVE and n > 0 and x[0] <= a:
-        return 4
-    if right_bc == REFLECTIVE and n > 0 and x[n - 1] >= b:
-        return 4
-    return 0
-
-
-@njit(cache=True)
-def cell_lengths(x, h, a, b):
-    """Voronoi lengths clipped to [a, b]: interior edges at midpoints; the outer
-    edge of an end particle at the domain end; a front node (h = 0) has no
-    cell, its wet neighbour's cell reaching to it."""
-    n = x.shape[0]
-    edges = np.empty(n + 1)
-    edges[0] = a
-    edges[n] = b
-    for j in range(n - 1):
-        edges[j + 1] = 0.5 * (x[j] + x[j + 1])
-    for j in range(n):
-        if h[j] <= 0.0:
-            if j > 0:
-                edges[j] = x[j]
-            if j + 1 < n:
-                edges[j + 1] = x[j]
-    out = np.empty(n)
-    for j in range(n):
-        out[j] = edges[j + 1] - edges[j] if h[j] > 0.0 else 0.0
-    return out
-
-
-@njit(cache=True)
-def totals(x, h, u, m, a, b):
-    """``(int h, int h u)`` over [a, b] of the linear interpolant of h and u
-    (constant beyond the ends, zero beyond a front node: what the solver's
-    reconstruction integrates to), and ``(sum m, sum m u)`` of the particles."""
-    n = x.shape[0]
-    mass = 0.0
-    mom = 0.0
-    for j in range(n - 1):
-        d = x[j + 1] - x[j]
-        h0, h1, u0, u1 = h[j], h[j + 1], u[j], u[j + 1]
-        mass += 0.5 * d * (h0 + h1)
-        mom += d * (2.0 * h0 * u0 + h0 * u1 + h1 * u0 + 2.0 * h1 * u1) / 6.0
-    if n > 0:
-        mass += h[0] * (x[0] - a) + h[n - 1] * (b - x[n - 1])
-        mom += h[0] * u[0] * (x[0] - a) + h[n - 1] * u[n - 1] * (b - x[n - 1])
-    pm = 0.0
-    pmu = 0.0
-    for j in range(n):
-        pm += m[j]
-        pmu += m[j] * u[j]
-    return mass, mom, pm, pmu
-
-
-@njit(cache=True)
-def boundary_flux(x, h, u, left_bc, right_bc, g):
-    """Fluxes into the domain ``(mass at a, mass at b, momentum at a, momentum
-    at b)`` from the end particles' states (zero-gradient outflow; a wall passes
-    only the pressure g h^2/2); a dry end (front node) passes nothing."""
-    n = x.shape[0]
-    if n == 0:
-        return 0.0, 0.0, 0.0, 0.0
-    h0, u0 = h[0], u[0]
-    h1, u1 = h[n - 1], u[n - 1]
-    if left_bc == REFLECTIVE:
-        ml, pl = 0.0, 0.5 * g * h0 * h0
-    else:
-        ml, pl = h0 * u0, h0 * u0 * u0 + 0.5 * g * h0 * h0
-    if right_bc == REFLECTIVE:
-        mr, pr = 0.0, -0.5 * g * h1 * h1
-    else:
-        mr, pr = -h1 * u1, -(h1 * u1 * u1 + 0.5 * g * h1 * h1)
-    return ml, mr, pl, pr

@@ -40,7 +40,10 @@ give the intended depths (:func:`_remap_masses`; block mass and momentum
 exact). This keeps a dry front resolved where the fan stretches the particles
 apart. (The children's slopes come from the radius MLS fit of :mod:`.mls`,
 whatever ``fit`` the steps use: a split is rare, and the values are limited
-to lie between the neighbours anyway.)
+to lie between the neighbours anyway.) Over a bottom (:func:`split_long_on`)
+what is interpolated and limited is the free surface, the children's depths
+are it less the bottom at the children (a level surface stays level), and
+next to a shoreline the cell is halved as elsewhere.
 """
 
 from __future__ import annotations
@@ -261,7 +264,7 @@ def split_long_on(x, h, u, m, a, b, left_bc, right_bc, max_length, radius, kind,
             mo[k] = m[j]
             k += 1
             continue
-        if not sloped and (h[j + 1] <= 0.0 or h[j - 1] <= 0.0):  # next to a front: split on the front parabola
+        if (h[j + 1] <= 0.0 or h[j - 1] <= 0.0):  # next to a front: split on the front parabola
             side = 1.0 if h[j + 1] <= 0.0 else -1.0
             inner = j - 1 if side > 0.0 else j + 1
             ok, sl, hl, ml, ul, sr, hr, mr, ur = split_at_front(

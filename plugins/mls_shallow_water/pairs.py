@@ -40,8 +40,14 @@ Both dissipative terms vanish like d^3 in smooth monotone flow; no pair is
 formed with a front node (``h = 0``), whose pressure is zero (free surface).
 
 :func:`pair_force` is the one place where a pair's force and mass exchange are
-computed from its interface states (a bottom b(x) would enter here: the
-pressure from the free surface h + b).
+computed from its interface states. Over a bottom b(x) the states it is
+given are the free surface's: ``h_L = eta_j + sigma_j d/2 - b_f`` (likewise
+``h_R``, never below 0; ``sigma`` the limited slope of eta, ``b_f`` the bottom
+at the interface), so ``p*`` is the pressure of the reconstructed surface and
+``dh* = h_R - h_L`` its residual jump; for a lake at rest both sides give
+``eta0 - b_f``, no viscous pressure, no mass flux, and ``p* = g h_f^2/2`` is
+balanced exactly by the bottom's force on the two cells
+(:func:`.bottom.cell_source`; the discrete argument is in :mod:`.bottom`).
 """
 
 from __future__ import annotations
@@ -74,7 +80,10 @@ def pair_force(h_left, h_right, u_left, u_right, hbar, cbar, g, nu, beta, kappa,
     exchanges, ``P = p* + Pi`` (``pairwise``; the lecture form's pressure force
     is ``-g h_x`` at the particles, so there ``P = Pi``), pushing the left
     particle to the left and the right one to the right, and the mass flux F
-    towards the left particle."""
+    towards the left particle. Over a bottom the depths are those of the free
+    surface at the interface (module docstring): a level surface gives equal
+    depths, ``Pi = F = 0`` and ``P = g h_f^2/2``, which the bottom's force on
+    each of the two cells cancels (:mod:`.bottom`, steps 2-4)."""
     pi, flux = pair_terms(u_right - u_left, hbar, cbar, h_right - h_left, nu, beta, kappa)
     if pairwise:
         pi += face_pressure(h_left, h_right, g)

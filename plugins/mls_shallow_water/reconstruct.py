@@ -7,6 +7,13 @@ velocity of no water is taken as zero, as the exact solutions do). The
 integral of this h over [a, b] is what :func:`.kernels.totals` reports as the
 mass.
 
+Over a bottom (:func:`dry_aware_surface`) the free surface ``eta`` is linear
+between the particles and the depth shown is ``max(0, eta - b(x))`` with the
+case's exact bottom: a lake at rest is shown exactly (its h is level surface
+less bottom, kinks and shorelines included), Thacker's planar surface too.
+(Its integral differs from :func:`.kernels.totals`' ``int h dx`` of the
+linear h by ``int (b_lin - b) dx``, O(gap^2 b'') per unit length.)
+
 Bore post-processing (``postprocess``, the counterpart of conservative-particles'
 Remark 18). The scheme captures a bore in a few particles with intermediate
 depths, their masses right (the scheme is conservative) but the jump, drawn

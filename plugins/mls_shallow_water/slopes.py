@@ -18,6 +18,11 @@ Fit (parameter ``fit``):
 * ``"radius"``: the MLS fit over every point within ``radius`` times the
   local spacing, with the chosen weight (:func:`.mls.gradients`).
 
+Over a bottom the depth-like field that is fitted is the free surface
+``eta = h + b`` (:func:`slopes_of`; a front node carries its ``b``), so a level
+surface has zero slopes and a planar one its exact slope; the depths still
+say which points are dry for the fit of u.
+
 The first and last point of the array get the one-sided three-point
 parabola. Dry points (``h <= 0``, front nodes) carry ``h = 0`` into the fit
 of h but are not data for u: a point with a dry neighbour gets the

@@ -25,12 +25,17 @@ History and diagnostics (mass is reported two ways, see the package docstring):
   the end particles took in), in the lecture form the trapezoidal time
   integral of the end particles' fluxes; ``inflow_momentum``: the
   trapezoidal integral of the end particles' momentum fluxes;
-  ``particle_mass``: ``sum m_j``;
+  ``particle_mass``: ``sum m_j``; over a sloping bottom ``source_momentum``:
+  the bottom's force ``sum_j S_j`` integrated with the Runge-Kutta weights
+  (what the scheme applied, :mod:`.bottom`; the harness judges momentum net
+  of it), and ``mass`` equals ``sum m`` exactly there (the front cells hold
+  the linear profile's water, :mod:`.front`);
 * ``diagnostics``: ``drift_mass_integral`` (the same as the harness's drift),
   ``drift_mass_particles = (sum m(t) - sum m(0) - inflow) / sum m(0)`` (round-off
   in the mass form; in the lecture form up to the granularity of dropping and
-  inserting whole particles), ``drift_momentum_particles`` (``sum m u``,
-  relative to ``sum m (|u| + c)`` at t = 0), ``mass_inconsistency = sum_j |h_j dx_j - m_j| /
+  inserting whole particles), ``drift_momentum_particles`` (``sum m u``
+  net of the inflow and the bottom's force, relative to ``sum m (|u| + c)``
+  at t = 0), ``mass_inconsistency = sum_j |h_j dx_j - m_j| /
   sum m_j`` (how far the depth has drifted from the depth its mass implies
   over its cell: round-off in the mass form, which defines one by the other),
   ``linear_fit_fraction`` (share of the MLS fits that fell back to a line) and
@@ -113,6 +118,8 @@ class MLSShallowWater(pmbench.Solver):
     }
 
     def supports(self, case) -> bool:
+        """Shallow water on a bounded domain, over any bottom: a sloping one is
+        handled in the free-surface form (:mod:`.bottom`), with shorelines as fronts."""
         return case.equations in self.equations and not case.domain.periodic
 
     def solve(self, case, n, **params):
@@ -158,11 +165,11 @@ def start(case, n: int, p: dict):
                                        q["mass_form"] and flat)
     bottom = bottom_table(case, x[m > 0], n)
     if not flat:  # nodes at the shorelines first, then the masses that hold the sampled depths there
-        x, h, u, m = shores_at_start(x, h, u, m, bottom)
+        x, h, u, m = shores_at_start(x, h, u, m, bottom, q["g"])
         if q["mass_form"]:
             m = h * mass_cells(x, m, q["a"], q["b"], SHORE_SHARE)
             depth_from_mass(x, m, h, q["a"], q["b"], SHORE_SHARE)
-        K.place_all_fronts(x, h, u, m, q["mass_form"], bottom)
+        K.place_all_fronts(x, h, u, m, q["mass_form"], bottom, q["g"])
     elif q["mass_form"]:
         depth_from_mass(x, m, h, q["a"], q["b"])
         place_fronts_mass(x, h, u, m)
