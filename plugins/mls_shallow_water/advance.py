@@ -93,7 +93,7 @@ def advance(x, h, u, m, t, t_end, dt_floor, pending, cfl, max_length, a, b, left
                                       mass_form, bottom)
     counts[3] = k
     if mass_form:  # merges, insertions and splits change the cells
-        depth_from_mass(xn, mn, hn, a, b, K.front_share(bottom))
+        depth_from_mass(xn, mn, hn, a, b)
         K.place_all_fronts(xn, hn, un, mn, True, bottom, g)
     elif k:
         K.place_all_fronts(xn, hn, un, mn, False, bottom, g)

@@ -34,20 +34,26 @@ particle. (Keeping the mirrored cell ``V_N = d`` instead makes N's depth
 too large at a thin tip, and the tip runs ahead of the exact front by 3-4%
 of its travel at n = 1600-3200, growing with n.)
 
-Over a bottom (:func:`place_fronts_on_bottom`) a front is a shoreline: the
+Over a bottom (:func:`place_fronts_on_bottom`) a front is a shoreline. Its
 node goes where the line through the free surface of the last two wet
 particles meets the bottom, ``eta_N + s (eta_N - eta_{N-1})/d = b(x_N + s)``
-(:func:`shore_distance`). At a shoreline with a finite surface slope the
-depth vanishes linearly (a lake's, Thacker's; the celerity line of the flat
-bed, right for the Ritter fan's quadratic tip, would put a lake's shore too
-far out), and the line through two points of a planar surface is the
-surface: for a lake at rest the node is at ``b = eta0``, for Thacker's lens at
-its exact shoreline. The depth profile from N to the node is then linear,
-so N's mass cell reaches half-way to the node (:data:`SHORE_SHARE`): its
-linear profile holds ``m_N`` and the integral of the linear field equals
-``sum m`` exactly. The node and N's depth are found together (mass form),
-kept in ``[d/4, 4 d]``; where the depth line does not fall (a level dam at
-t = 0) the node stays.
+(the surface line, :func:`shore_distance`): at a shoreline with a finite
+surface slope the depth vanishes linearly, and the line through two points
+of a planar surface is the surface, so for a lake at rest the node is at
+``b = eta0`` and for Thacker's lens at its exact shoreline. The celerity line
+would put such a shore too far out (the celerity of a linear profile is
+concave); it is right at the tip of a dam-break fan, where the surface line
+would put the node too close and N too deep (it then runs ahead of the exact
+front, by half of its travel at n = 1600 on a dam break onto a dry bed). The
+two are blended by how fan-like the last two particles are
+(:func:`fan_weight`: in a fan ``du = -2 dc``; a lake, or a lens moving as a
+whole, has ``du = 0``). N's cell reaches its node as on a flat bed, which for
+a linear profile with the node half a gap out holds exactly N's water (the
+force on the water of N's cell is then the force on its mass: on Thacker's
+bowl this is 25 times more accurate at n = 800 than a cell reaching half-way,
+which would make ``sum m`` the integral of the linear field). The node and
+N's depth are found together (mass form), kept in ``[d/4, 4 d]``; where the
+line does not fall (a level dam at t = 0) the cell is the symmetric one.
 """
 
 from __future__ import annotations
@@ -187,7 +193,6 @@ def place_fronts_mass(x, h, u, m):
 
 # --- shorelines over a bottom ---------------------------------------------------------
 
-SHORE_SHARE = 1.0  # over a bottom, as on a flat bed: the last wet particle's cell reaches its node
 ROOT_ITERATIONS = 60
 CAP = 4.0  # a node at most this many gaps beyond its particle, as on a flat bed
 FAN_FROM = 0.75  # fan_weight's ramp starts here (a fan has r = 2, water moving as a whole 0)
@@ -198,7 +203,7 @@ LEVEL = 1e-9  # a relative fall of the extrapolated depth below this is none (a 
 def _shore_depth(d, s, h_n, m_n, coupled):
     """The last wet particle's depth with its node at distance s: fixed, or (mass
     form) its mass over its cell, ``m_N / (d/2 + s)``."""
-    return m_n / (0.5 * d + SHORE_SHARE * s) if coupled else h_n
+    return m_n / (0.5 * d + s) if coupled else h_n
 
 
 SURFACE_LINE, CELERITY_LINE = 0, 1

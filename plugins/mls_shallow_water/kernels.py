@@ -87,7 +87,7 @@ from numba import njit
 
 from .balance import OUTFLOW, REFLECTIVE, boundary_flux, cell_lengths, check_state, time_step, totals  # noqa: F401
 from .bottom import bottom_at, bottom_points, cell_source, extend_values
-from .front import SHORE_SHARE, place_fronts, place_fronts_mass, place_fronts_on_bottom
+from .front import place_fronts, place_fronts_mass, place_fronts_on_bottom
 from .massform import depth_from_mass
 from .pairs import pair_force
 from .slopes import slopes, slopes_of
@@ -306,18 +306,12 @@ def place_all_fronts(x, h, u, m, mass_form, bottom, g):
 
 
 @njit(cache=True)
-def front_share(bottom):
-    """How far towards a front node the last wet particle's mass cell reaches (massform.py)."""
-    return SHORE_SHARE if bottom.shape[1] > 0 else 1.0
-
-
-@njit(cache=True)
 def _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom, g):
     """``(h1, m1)`` after a stage from the integrated q1 (h, or m with
     ``mass_form``: the depth then from the masses), front nodes placed."""
     if mass_form:
         h1 = np.empty_like(q1)
-        depth_from_mass(x1, q1, h1, a, b, front_share(bottom))
+        depth_from_mass(x1, q1, h1, a, b)
         place_all_fronts(x1, h1, u1, q1, True, bottom, g)
         return h1, q1
     place_all_fronts(x1, q1, u1, m, False, bottom, g)

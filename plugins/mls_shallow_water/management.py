@@ -52,7 +52,7 @@ import numpy as np
 from numba import njit
 
 from .bottom import bottom_at, bottom_points, extend_values
-from .front import SHORE_SHARE, split_at_front
+from .front import split_at_front
 from .kernels import OUTFLOW, REFLECTIVE, cell_lengths, extend
 from .massform import mass_cells
 from .mls import gradients
@@ -319,12 +319,12 @@ def split_long_on(x, h, u, m, a, b, left_bc, right_bc, max_length, radius, kind,
         mo[k + 1] = mr
         k += 2
     if mass_form:
-        _remap_masses(xo, ho, uo, mo, mark, a, b, SHORE_SHARE if sloped else 1.0)
+        _remap_masses(xo, ho, uo, mo, mark, a, b)
     return xo, ho, uo, mo, count
 
 
 @njit(cache=True)
-def _remap_masses(x, h, u, m, mark, a, b, front):
+def _remap_masses(x, h, u, m, mark, a, b):
     """Mass form after splits: the children and their neighbours have new cells
     ``V_i`` (:func:`.massform.mass_cells`); over each contiguous block of them the
     masses become ``m_i = lambda h_i V_i`` (h_i the children's depths, the
@@ -342,7 +342,7 @@ def _remap_masses(x, h, u, m, mark, a, b, front):
             k += 2
         else:
             k += 1
-    v = mass_cells(x, m, a, b, front)
+    v = mass_cells(x, m, a, b)
     i = 0
     while i < n:
         if not changed[i]:

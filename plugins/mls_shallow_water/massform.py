@@ -5,12 +5,9 @@ the midpoint to its right one, ``(x_{j+1} - x_{j-1}) / 2``; at a domain end
 the cell reaches the end (a wall, or an open end where the boundary mass flux
 enters or leaves the end particle, :mod:`.kernels`); next to a front node it
 reaches the node (where :func:`.front.place_fronts_mass` puts the end of the
-water) on a flat bed, half-way to it over a bottom (where the depth falls
-linearly to the shoreline, :func:`.front.place_fronts_on_bottom`, and the
-linear profile from N to the node holds ``h_N s/2``). The cells tile the wet
-region, so ``sum_j h_j V_j = sum_j m_j``: the integral of the linear
-reconstruction (:mod:`.reconstruct`) equals the particle mass exactly, away
-from dry fronts on a flat bed, and everywhere over a bottom.
+water). The cells tile the wet region, so ``sum_j h_j V_j = sum_j m_j``: the
+integral of the linear reconstruction (:mod:`.reconstruct`) equals the
+particle mass exactly, away from dry fronts.
 """
 
 from __future__ import annotations
@@ -20,11 +17,9 @@ from numba import njit
 
 
 @njit(cache=True)
-def mass_cells(x, m, a, b, front=1.0):
+def mass_cells(x, m, a, b):
     """Cell lengths ``V_j`` of the wet particles (``m_j > 0``; 0 for front nodes,
-    NaN for an end particle whose cell has shrunk to nothing); next to a front
-    node the cell takes the share ``front`` of the distance to it (1 on a flat
-    bed, :data:`.front.SHORE_SHARE` over a bottom)."""
+    NaN for an end particle whose cell has shrunk to nothing)."""
     n = x.shape[0]
     v = np.zeros(n)
     for j in range(n):
@@ -35,20 +30,20 @@ def mass_cells(x, m, a, b, front=1.0):
         elif m[j - 1] > 0.0:
             left = 0.5 * (x[j] - x[j - 1])
         else:
-            left = front * (x[j] - x[j - 1])  # towards the front node
+            left = x[j] - x[j - 1]  # to the front node
         if j == n - 1:
             right = b - x[n - 1]
         elif m[j + 1] > 0.0:
             right = 0.5 * (x[j + 1] - x[j])
         else:
-            right = front * (x[j + 1] - x[j])
+            right = x[j + 1] - x[j]
         v[j] = left + right if left + right > 0.0 else np.nan
     return v
 
 
 @njit(cache=True)
-def depth_from_mass(x, m, h, a, b, front=1.0):
+def depth_from_mass(x, m, h, a, b):
     """Set ``h_j = m_j / V_j`` in place (:func:`mass_cells`); front nodes get ``h = 0``."""
-    v = mass_cells(x, m, a, b, front)
+    v = mass_cells(x, m, a, b)
     for j in range(x.shape[0]):
         h[j] = m[j] / v[j] if m[j] > 0.0 else 0.0

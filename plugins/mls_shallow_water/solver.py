@@ -28,8 +28,10 @@ History and diagnostics (mass is reported two ways, see the package docstring):
   ``particle_mass``: ``sum m_j``; over a sloping bottom ``source_momentum``:
   the bottom's force ``sum_j S_j`` integrated with the Runge-Kutta weights
   (what the scheme applied, :mod:`.bottom`; the harness judges momentum net
-  of it), and ``mass`` equals ``sum m`` exactly there (the front cells hold
-  the linear profile's water, :mod:`.front`);
+  of it), and ``mass`` is ``sum m_j``, the water the particles carry (the
+  linear field's integral, ``drift_mass_integral``, differs from it at each
+  shoreline by ``h_N s/2``, half the water of the front cell beyond its
+  particle, which the cell reaching its node counts in full, :mod:`.front`);
 * ``diagnostics``: ``drift_mass_integral`` (the same as the harness's drift),
   ``drift_mass_particles = (sum m(t) - sum m(0) - inflow) / sum m(0)`` (round-off
   in the mass form; in the lecture form up to the granularity of dropping and
@@ -54,7 +56,7 @@ import pmbench
 from . import advance as A
 from . import kernels as K
 from .bottom import bottom_points, bottom_table
-from .front import SHORE_SHARE, place_fronts, place_fronts_mass
+from .front import place_fronts, place_fronts_mass
 from .initial import initial_particles, shores_at_start
 from .massform import depth_from_mass, mass_cells
 from .mls import WEIGHTS
@@ -167,8 +169,8 @@ def start(case, n: int, p: dict):
     if not flat:  # nodes at the shorelines first, then the masses that hold the sampled depths there
         x, h, u, m = shores_at_start(x, h, u, m, bottom, q["g"])
         if q["mass_form"]:
-            m = h * mass_cells(x, m, q["a"], q["b"], SHORE_SHARE)
-            depth_from_mass(x, m, h, q["a"], q["b"], SHORE_SHARE)
+            m = h * mass_cells(x, m, q["a"], q["b"])
+            depth_from_mass(x, m, h, q["a"], q["b"])
         K.place_all_fronts(x, h, u, m, q["mass_form"], bottom, q["g"])
     elif q["mass_form"]:
         depth_from_mass(x, m, h, q["a"], q["b"])
@@ -195,7 +197,7 @@ def run(case, n: int, p: dict) -> pmbench.Result:
     rows = []
     mass0, mom0, pm0, pmu0 = K.totals(x, h, u, m, a, b)
     scale_p = float(np.sum(m * (np.abs(u) + np.sqrt(g * h)))) or 1.0
-    rows.append((0.0, mass0, mom0, 0.0, 0.0, pm0, 0.0))
+    rows.append((0.0, pm0 if sloped else mass0, mom0, 0.0, 0.0, pm0, 0.0))
     stride = None
     dt_floor = 0.0
     reason = ""
@@ -226,7 +228,7 @@ def run(case, n: int, p: dict) -> pmbench.Result:
             break
         if steps % stride == 0 or t >= t_end:
             mass, mom, pm, _ = K.totals(x, h, u, m, a, b)
-            rows.append((t, mass, mom, inflow_m, inflow_p, pm, source_p))
+            rows.append((t, pm if sloped else mass, mom, inflow_m, inflow_p, pm, source_p))
 
     events = {"inserted": int(counts[2]), "dropped": int(counts[1]), "split": int(counts[3]),
               "linear_fits": int(counts[0])}
@@ -241,7 +243,7 @@ def run(case, n: int, p: dict) -> pmbench.Result:
                               events=events, history=history, mass=m)
     mass, mom, pm, pmu = K.totals(x, h, u, m, a, b)
     lengths = K.cell_lengths(x, h, a, b)
-    cells = mass_cells(x, m, a, b, K.front_share(bottom))  # the cells the depths are the masses over
+    cells = mass_cells(x, m, a, b)  # the cells the depths are the masses over
     stages = 2 if q["scheme"] == K.SSP_RK2 else 3
     diagnostics = {
         "drift_mass_integral": (mass - mass0 - inflow_m) / pm0,
