@@ -9,7 +9,12 @@
   at 10^5 on the 2-core development machine, the same +80 ns the old fits
   had under their 345);
 * the whole dam-break-wet solve at n = 800 and 1600 (and 3200 when
-  benchmarking), with its L1(h).
+  benchmarking), with its L1(h);
+* over a bottom: one whole step on the lake-at-rest-immersed particles at
+  n = 10^3 and 10^4 (against the flat dam-break-wet step above, the cost of
+  the free-surface form: the bottom at the particles and interfaces from its
+  table, the sources), and the whole thacker-planar solve at n = 800 (1600
+  when benchmarking), with its L1(h) and mass drift.
 
 ``extra_info``: ``n``, ``steps``, ``particle_steps_per_s``, for the steps the
 cost exponent against the next smaller size, for the solves ``l1_h``/``l1_u``
@@ -30,12 +35,15 @@ from pmbench_plugins.mls_shallow_water.solver import RK_ARGUMENTS, MLSShallowWat
 
 SOLVER = "mls-shallow-water"
 CASE = "dam-break-wet"
+LAKE = "lake-at-rest-immersed"
+BOWL = "thacker-planar"
 _per_step = CostExponent()
+_per_step_bottom = CostExponent()
 
 
-def step_runner(n):
+def step_runner(n, name=CASE):
     """A closure doing one whole step (as the solver's loop does) on the case's initial particles."""
-    case = pmbench.load_case(CASE)
+    case = pmbench.load_case(name)
     p = {k: v.default for k, v in MLSShallowWater.parameters.items()}
     q = step_arguments(case, p)
     x, h, u, m, s0, bottom = start(case, n, p)
@@ -71,3 +79,24 @@ def test_bench_solve(benchmark, n):
     if n > 1600:
         skip_unless_benchmarking(benchmark)
     bench_solve(benchmark, CASE, SOLVER, n, metrics=("tv_excess_h", "drift_mass"))
+
+
+@pytest.mark.parametrize("n", [1_000, 10_000])
+def test_bench_one_step_over_a_bottom(benchmark, n):
+    one_step = step_runner(n, LAKE)
+    rounds = max(3, min(50, 2_000_000 // n))
+    benchmark.pedantic(one_step, rounds=rounds, iterations=1, warmup_rounds=1)
+    if benchmark.disabled:
+        t0 = time.perf_counter()
+        one_step()
+        seconds = time.perf_counter() - t0
+    else:
+        seconds = fastest_seconds(benchmark, float("nan"))
+    benchmark.extra_info.update(n=n, steps=1, particle_steps_per_s=n / seconds, **_per_step_bottom.record(n, seconds))
+
+
+@pytest.mark.parametrize("n", [800, 1600])
+def test_bench_solve_thacker(benchmark, n):
+    if n > 800:
+        skip_unless_benchmarking(benchmark)
+    bench_solve(benchmark, BOWL, SOLVER, n, metrics=("drift_mass", "drift_momentum"))
