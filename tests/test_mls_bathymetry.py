@@ -189,13 +189,9 @@ def test_thacker_shorelines_move_with_the_water():
     at n = 800. What the scheme gives (bottom.py): a linear surface is
     reproduced exactly and the shore is where it meets the bed, so the error
     is the lens's small deformation, O(s^2) (s = 4/800); 2% is far above it.
-    Mass is exact (sum m, round-off), and the momentum net of the bottom's
-    force the scheme reports (source_momentum) is conserved to round-off:
-    the pair forces are antisymmetric and the ends are dry, so sum m u
-    changes by exactly what the sources gave (drift_momentum_particles; the
-    bound: the mass round-off of each step, as for the mass, relative to the
-    momentum scale sum m (|u| + c)). (The harness's front_rel_error divides by
-    |u| t, which is 0 after a whole period, so it is not used here.)"""
+    Mass is exact (the history's mass is sum m over a bottom; round-off).
+    (The harness's front_rel_error divides by |u| t, which is 0 after a whole
+    period, so it is not used here.)"""
     case = pmbench.load_case("thacker-planar")
     exact = ThackerPlanar.swashes(G)
     res = pmbench.solve(case, SOLVER, 800)
@@ -207,8 +203,30 @@ def test_thacker_shorelines_move_with_the_water():
     err = pmbench.errors(case, res)
     assert abs(err["drift_mass"]) <= mass_round_off(res)
     assert abs(err["diag_drift_mass_particles"]) <= mass_round_off(res)
+
+
+def test_source_momentum_is_what_the_scheme_applied():
+    """The history's source_momentum is the bottom's force sum_j S_j integrated
+    with the Runge-Kutta weights. With fixed masses (depth = "lecture") and
+    pair forces (momentum = "pairwise") sum m u changes only by the pair
+    forces, which cancel in pairs, by the ends (dry here) and by the sources:
+    so sum m u(t) - sum m u(0) - source is round-off (diag
+    drift_momentum_particles, relative to sum m (|u| + c); bound as for the
+    mass: a few eps per particle and step). And with no other force on the
+    lens the source is its momentum M X'(t), at most M |xi| omega (= 1.044):
+    the largest value the history holds (its rows at least every 1/400 of
+    the period, so within 1 - cos(pi/400) = 3e-5 of the peak) must match to
+    the scheme's accuracy, O(s^2) at n = 400, within 1%."""
+    case = pmbench.load_case("thacker-planar")
+    res = pmbench.solve(case, SOLVER, 400, depth="lecture")
+    assert res.ok
+    err = pmbench.errors(case, res)
     assert abs(err["diag_drift_momentum_particles"]) <= mass_round_off(res)
-    assert np.all(np.isfinite(res.history["source_momentum"]))
+    source = res.history["source_momentum"].to_numpy()
+    lens = ThackerPlanar.swashes(G)
+    amplitude = lens.mass * abs(lens.xi) * lens.omega
+    assert abs(np.abs(source).max() - amplitude) <= 0.01 * amplitude
+    assert math.isfinite(err["drift_momentum"])
 
 
 def test_thacker_converges():
