@@ -117,6 +117,37 @@ fits see h = 0 there and its pressure is zero; particles stretched by the
 fan are split (``split``) so the front keeps being resolved; the
 reconstruction is dry beyond the node. A negative or non-finite depth ends
 the run as ``failed`` with the time.
+
+Bottom (:mod:`.bottom`). Over a bottom b(x) (the case's ``[parameters].bottom``)
+the fits and interface reconstructions are those of the free surface
+``eta = h + b``, the interface depths are the surface less the bottom there,
+and each particle's water feels the bottom's force ``-g int h b' dx`` over its
+cell for its own linear surface: for a lake at rest the pressures and these
+forces cancel exactly, next to a shoreline too (the discrete argument is in
+:mod:`.bottom`). The fronts are shorelines, where the line through the last
+two surface values meets the bottom, blended into the flat bed's celerity
+line for the tip of a dam-break fan (:mod:`.front`). The history's
+``source_momentum`` is the force the scheme applied, ``mass`` is ``sum m``.
+Measured (``pmbench.solve``, n = 100, 200, 400, 800; Thacker after one period,
+shorelines against ``ThackerPlanar.shorelines`` relative to their 1 m travel):
+
+=====================  ========================================  ====================================
+case                   L1(h)                                     other
+=====================  ========================================  ====================================
+lake-at-rest-immersed  0 (all n)                                 |u| <= 2e-15, eta - eta0 = 0
+lake-at-rest-emerged   <= 2e-16                                  |u| <= 4e-14, |eta - eta0| <= 2e-16
+thacker-planar         3.0e-3, 1.4e-5, 3.5e-6, 8.8e-7            shorelines 9e-3, 5e-5, 1e-5, 3e-6
+=====================  ========================================  ====================================
+
+(n = 100 puts Thacker's shores on particles, so its last wet cells start a
+whole gap from the shore; from n = 200 the order is 2.) Mass drifts by
+round-off in all of them. A dam break onto a dry slope of 0.1 (up or down)
+puts its tip within 3% (uphill) and 1.3% (downhill) of the exact
+``x_f = 2 c0 t - g b' t^2/2`` at n = 1600, first order. A step costs about 1.6
+times the flat bed's (the bottom at particles and interfaces from the
+table, the sources). Thin supercritical sheets over a bump with few
+particles, or steep run-up at high n, can still end as a failed result
+(particles closing in).
 """
 
 import pmbench

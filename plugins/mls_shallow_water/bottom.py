@@ -11,8 +11,9 @@ surface ``eta = h + b``, not from h: the MLS slopes ``sigma_j`` are those of eta
 (:func:`.slopes.slopes_of`; a front node carries ``eta = b`` there, h = 0), and
 the interface depths of a pair with gap d and bottom ``b_f`` at its interface are
 
-    h_L = eta_j + sigma_j d/2 - b_f,      h_R = eta_{j+1} - sigma_{j+1} d/2 - b_f,
+    h_L = eta_j + sigma_j d/2 - b_f,      h_R = eta_{j+1} - sigma_{j+1} d/2 - b_f
 
+(never below 0: a reconstructed surface below the bed is a dry interface),
 so the pressure ``p* = g (h_L^2 + h_R^2)/4`` and the residual jumps of the
 dissipation (:mod:`.pairs`: ``dh* = h_R - h_L = eta_R - eta_L``, ``du*``) are those
 of the surface. The source is the integral of ``-g H b'`` for the particle's own
@@ -26,7 +27,13 @@ bottom values (exact for a quadratic bottom, Thacker's bowl; in closed form
 in :func:`cell_source`). (Derivation:
 ``int H b' = h_j int b' + sigma int (x - x_j) b' - int (b - b_j) b'``, the middle
 term by parts.) Every term is a bottom difference, so ``S_j = 0`` exactly on a
-flat bottom; on a smooth one ``S_j = -g h_j b'(x_j) V_j + O(V^2)``.
+flat bottom; on a smooth one ``S_j = -g h_j b'(x_j) V_j + O(V^2)``. It is kept
+within ``FORCE_BOUND = 4`` times the particle's weight along the mean bottom
+slope of its cell, ``g m_j |b_+ - b_-| / (e_+ - e_-)``: a thin film's linear
+profile over a curved bed can hold far more water than the particle has,
+and its acceleration must stay of the order of ``g b'`` (a lake at rest needs
+``(h_+ + h_-)/(2 h_j)`` of it: below 2 away from a shore, below 3 at a shore
+a quarter gap or more away, so the bound never acts on a lake).
 
 **Why a lake at rest produces no force (the discrete argument).** Let
 ``eta_j = eta0`` at every wet particle and u = 0.
@@ -49,9 +56,12 @@ flat bottom; on a smooth one ``S_j = -g h_j b'(x_j) V_j + O(V^2)``.
    + (g/2)(h_+^2 - h_-^2) = 0`` identically, whatever the bottom values are.
 5. Next to a shoreline the last wet particle's cell reaches the front node,
    where no pressure acts, and the node is its source edge:
-   ``h_+ = eta0 - b(x_node) = 0``, so ``S_N = -(g/2) h_-^2`` cancels ``P_-`` again.
-   The node stays: the rule that places it (:func:`.front.place_fronts_on_bottom`)
-   returns the position it had when the initial masses were made.
+   ``D_+ = b(x_node) - b_N = eta0 - b_N = h_N``, so ``S_N = -(g/2)(h_N - D_-)^2
+   = -(g/2) h_-^2`` cancels ``P_-`` again (the bound of 4 weights does not act:
+   the shore is at least a quarter gap away). The node stays: water at rest
+   is no dam-break fan, so the rule that places it is the surface line
+   (:func:`.front.shore_distance`), and it returns the position the node had
+   when the initial masses were made (:func:`.initial.shores_at_start`).
 6. No force, no exchange: x and m, hence ``h = m / V``, stay; nothing dries or
    wets. In floating point eta is level only to round-off (``h_j = m_j / V_j``
    and ``b_j`` are rounded), so the forces are ``O(eps g h^2)`` and what moves
@@ -61,7 +71,14 @@ The same reconstruction makes Thacker's planar surface nearly exact: the
 three-point fit reproduces a linear eta, the limiter keeps it (monotone), the
 residual jumps of a linear eta and a uniform u vanish, and the pressures plus
 the source give ``-g sigma int_cell H dx ~ -g eta_x m_j``: a uniform
-acceleration, so the lens translates with its shorelines on the surface line.
+acceleration, so the lens translates with its shorelines on the surface line
+(measured: L1(h) 8.8e-7 and the shorelines within 3.5e-6 after one period at
+n = 800, second order from n = 200).
+
+**Wet and dry.** Besides the clipped interface depths and the bounded
+source, the mass exchange of a pair is capped at half its donor's mass per
+forward-Euler stage (:func:`.kernels._pair_rates`), so no mass goes negative,
+and a negative mass is a failed run, not a front node.
 
 **Table.** numba cannot call the case's bottom expression, so the solver
 tabulates it once (:func:`bottom_table`): the exact b at the initial wet

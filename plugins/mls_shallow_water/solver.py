@@ -9,7 +9,7 @@ management (mass form: merges of particles that left into their neighbour
 and splits of the grown end cell; lecture form: drops and inflow insertions)
 and splits of stretched particles (:mod:`.management`); the loop adds the
 totals for the history. A run ends as ``failed`` with the reason and the
-time reached on non-finite values, a negative depth, particles out of order
+time reached on non-finite values, a negative depth or mass, particles out of order
 (crossed), a particle through a wall, a time step collapsing below
 ``DT_COLLAPSE`` of the first one (particles closing in), or fewer than three
 wet particles.
