@@ -143,11 +143,12 @@ thacker-planar         3.0e-3, 1.4e-5, 3.5e-6, 8.8e-7            shorelines 9e-3
 whole gap from the shore; from n = 200 the order is 2.) Mass drifts by
 round-off in all of them. A dam break onto a dry slope of 0.1 (up or down)
 puts its tip within 3% (uphill) and 1.3% (downhill) of the exact
-``x_f = 2 c0 t - g b' t^2/2`` at n = 1600, first order. A step costs about 1.6
-times the flat bed's (the bottom at particles and interfaces from the
-table, the sources). Thin supercritical sheets over a bump with few
-particles, or steep run-up at high n, can still end as a failed result
-(particles closing in).
+``x_f = 2 c0 t - g b' t^2/2`` at n = 1600, first order. A particle-step costs
+1.5 to 2 times the flat bed's (one step 1.6x at n = 10^3-10^4; the solves
+at n = 800: 100-130 ns against dam-break-wet's 67; the bottom at particles
+and interfaces from the table, the sources, the shoreline roots). Thin
+supercritical sheets over a bump with few particles, or steep run-up at
+high n, can still end as a failed result (particles closing in).
 """
 
 import pmbench
