@@ -31,9 +31,11 @@ flat bottom; on a smooth one ``S_j = -g h_j b'(x_j) V_j + O(V^2)``. It is kept
 within ``FORCE_BOUND = 4`` times the particle's weight along the mean bottom
 slope of its cell, ``g m_j |b_+ - b_-| / (e_+ - e_-)``: a thin film's linear
 profile over a curved bed can hold far more water than the particle has,
-and its acceleration must stay of the order of ``g b'`` (a lake at rest needs
-``(h_+ + h_-)/(2 h_j)`` of it: below 2 away from a shore, below 3 at a shore
-a quarter gap or more away, so the bound never acts on a lake).
+and its acceleration must stay of the order of ``g b'``. A lake at rest needs
+``(h_+ + h_-)/(2 h_j) (e_+ - e_-)/V_j`` of it: about 1 away from a shore, and
+next to one (``h_+ = 0``, the cell reaching the node s away, ``h_-`` the depth
+at the inner edge, ``h_- / h_N = 1 + d/(2 s)`` on a linear shore)
+``(1 + d/(2 s))/2 <= 1.5`` for ``s >= d/4``: the bound never acts on a lake.
 
 **Why a lake at rest produces no force (the discrete argument).** Let
 ``eta_j = eta0`` at every wet particle and u = 0.
@@ -195,9 +197,8 @@ def cell_source(h_j, x_j, b_j, sigma, el, bl, er, br, m_j, g):
     flat. It is kept within ``FORCE_BOUND g m_j |b_+ - b_-| / (e_+ - e_-)``: a
     thin film's profile over a curved bed can hold far more (or less) water
     than the particle has, and its force must stay of the order of its weight
-    along the bottom (the bound is 4: a lake at rest needs up to
-    ``(h_+ + h_-)/2 / h_j`` times the weight, below 2 away from shorelines and
-    below 3 at a shore a quarter gap or more away, :func:`.front.shore_distance`)."""
+    along the bottom (the bound is 4; a lake at rest needs at most 1.5 of it,
+    module docstring)."""
     left = x_j - el
     right = er - x_j
     dm = bl - b_j
