@@ -1,4 +1,4 @@
-"""The numba kernels of one time step: ghosts, right-hand side, Runge-Kutta, step size, checks.
+"""The numba kernels of one time step: ghosts, right-hand side, Runge-Kutta (step size and checks: :mod:`.balance`).
 
 Particles sorted by x carry ``x_j``, ``u_j``, a depth ``h_j`` and a mass ``m_j``.
 With ``u_x``, ``h_x`` from the moving-least-squares fits (:mod:`.slopes`) over the
@@ -63,6 +63,19 @@ The pairs (ghost, end particle) carry the boundary pressure and dissipation;
 in the mass form they exchange no mass (the boundary flux does that). The
 pair loop (:func:`_pair_rates`) accumulates ``m du/dt`` and divides once per
 particle at the end of :func:`rhs`.
+
+Over a bottom b(x) (a non-empty ``bottom`` table, :mod:`.bottom`) the fits and
+the interface reconstructions are those of the free surface ``eta = h + b``
+(the ghosts carry the surface of the particles they copy), the interface
+depths are the surface less the bottom there, never below 0, and each
+particle's water feels the bottom's force ``S_j`` (:func:`_bottom_forces`,
+:func:`.bottom.cell_source`): the pressures and the sources cancel exactly
+for a lake at rest (the argument is in :mod:`.bottom`). The lecture momentum
+form's ``-g h_x`` becomes ``-g eta_x``. The fronts are shorelines
+(:func:`place_all_fronts`), and each pair's mass flux is capped so that no
+mass goes negative (:func:`_pair_rates`). ``sum m u`` then changes by the ends
+and by ``sum_j S_j``, which :func:`rk_step` integrates with the Runge-Kutta
+weights for the history's ``source_momentum``.
 """
 
 from __future__ import annotations
@@ -72,12 +85,13 @@ import math
 import numpy as np
 from numba import njit
 
-from .front import place_fronts, place_fronts_mass
+from .balance import OUTFLOW, REFLECTIVE, boundary_flux, cell_lengths, check_state, time_step, totals  # noqa: F401
+from .bottom import bottom_at, bottom_points, cell_source, extend_values
+from .front import place_fronts, place_fronts_mass, place_fronts_on_bottom
 from .massform import depth_from_mass
 from .pairs import pair_force
-from .slopes import slopes
+from .slopes import slopes, slopes_of
 
-OUTFLOW, REFLECTIVE = 0, 1
 SSP_RK2, SSP_RK3 = 2, 3
 
 
@@ -134,10 +148,13 @@ def extend(x, h, u, a, b, left_bc, right_bc, ng):
 
 @njit(cache=True)
 def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit, theta, pairwise,
-        mass_form, dx, dq, du):
+        mass_form, bottom, flux_cap, dx, dq, du):
     """Fill ``dx, dq, du`` with the time derivatives (``dq = dh/dt``, or ``dm/dt``
     with ``mass_form``; module docstring); returns the number of linear MLS
-    fallbacks and, in the mass form, the mass flux into the domain."""
+    fallbacks, in the mass form the mass flux into the domain, and the bottom's
+    total force ``sum_j S_j`` (0 on a flat bottom, an empty ``bottom`` table).
+    ``flux_cap`` > 0 caps each pair's mass flux at ``flux_cap`` times the
+    donor's mass (:func:`_pair_rates`; 0: no cap)."""
     n = x.shape[0]
     xe, he, ue, first = extend(x, h, u, a, b, left_bc, right_bc, ng)
     ne = xe.shape[0]
@@ -145,12 +162,24 @@ def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, ki
     ux = np.empty(ne)
     sh = np.empty(ne)
     su = np.empty(ne)
-    fallbacks = slopes(xe, he, ue, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su)
+    sloped = bottom.shape[1] > 0
+    bp = np.empty(n if sloped else 0)
+    bm = np.empty(max(n - 1, 0) if sloped else 0)
+    b_a = b_b = 0.0
+    if sloped:  # fits and interfaces of the free surface eta = h + b (bottom.py)
+        bottom_points(bottom, x, bp, bm)
+        b_a = bottom_at(bottom, a)
+        b_b = bottom_at(bottom, b)
+        ee = extend_values(h + bp, first, ne, left_bc, right_bc, REFLECTIVE)
+        fallbacks = slopes_of(xe, ee, he, ue, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su)
+    else:
+        ee = he
+        fallbacks = slopes(xe, he, ue, fit, radius, kind, alpha, limit, theta, hx, ux, sh, su)
     for j in range(n):
         if h[j] > 0.0:
             dx[j] = u[j]
             dq[j] = 0.0 if mass_form else -h[j] * ux[first + j]
-            du[j] = 0.0 if pairwise else -g * hx[first + j] * m[j]  # m du/dt until the end
+            du[j] = 0.0 if pairwise else -g * hx[first + j] * m[j]  # m du/dt until the end (hx: of eta)
         else:  # a front node is placed, not integrated (front.py)
             dx[j] = 0.0
             dq[j] = 0.0
@@ -164,17 +193,61 @@ def rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, ki
             dq[n - 1] -= h[n - 1] * u[n - 1]
             inflow -= h[n - 1] * u[n - 1]
     if nu > 0.0 or kappa > 0.0 or pairwise:
-        _pair_rates(xe, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, mass_form, dq, du)
+        _pair_rates(xe, ee, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, mass_form, sloped, bm, b_a,
+                    b_b, flux_cap, dq, du)
+    source = _bottom_forces(x, h, m, sh, first, a, b, b_a, b_b, bp, bm, g, pairwise, du) if sloped else 0.0
     for j in range(n):  # du held m du/dt
         if h[j] > 0.0:
             du[j] /= m[j]
-    return fallbacks, inflow
+    return fallbacks, inflow, source
 
 
 @njit(cache=True)
-def _pair_rates(xe, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, mass_form, dq, du):
+def _bottom_forces(x, h, m, sh, first, a, b, b_a, b_b, bp, bm, g, pairwise, du):
+    """Add the bottom's force ``S_j`` (:func:`.bottom.cell_source`, with the limited
+    surface slope) to ``du`` (``m du/dt`` here) in the pairwise form and return
+    ``sum_j S_j``; in the lecture form ``-g eta_x`` already holds it, and what is
+    returned is its bottom part ``sum_j -g m_j [b]_cell / V_j``. The cell edges:
+    towards a wet neighbour the midpoint, towards a front node the node, at an
+    array end the domain end (bottoms ``bm``, ``bp``, ``b_a``, ``b_b``)."""
+    n = x.shape[0]
+    total = 0.0
+    for j in range(n):
+        if not h[j] > 0.0:
+            continue
+        el = a
+        bl = b_a
+        if j > 0:
+            wet = h[j - 1] > 0.0
+            el = 0.5 * (x[j - 1] + x[j]) if wet else x[j - 1]
+            bl = bm[j - 1] if wet else bp[j - 1]
+        er = b
+        br = b_b
+        if j < n - 1:
+            wet = h[j + 1] > 0.0
+            er = 0.5 * (x[j] + x[j + 1]) if wet else x[j + 1]
+            br = bm[j] if wet else bp[j + 1]
+        if pairwise:
+            force = cell_source(h[j], x[j], bp[j], sh[first + j], el, bl, er, br, m[j], g)
+            du[j] += force
+        else:
+            force = -g * m[j] * (br - bl) / (er - el)
+        total += force
+    return total
+
+
+@njit(cache=True)
+def _pair_rates(xe, ee, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, mass_form, sloped, bm, b_a, b_b,
+                flux_cap, dq, du):
     """Add every pair's force (to ``du``, which holds ``m du/dt`` here) and mass
-    exchange (to ``dq``) for the pairs with at least one particle (module docstring)."""
+    exchange (to ``dq``) for the pairs with at least one particle (module
+    docstring). The interface depths are the reconstructed surface ``ee`` (h on
+    a flat bottom) less the bottom at the interface: ``bm`` between particles,
+    ``b_a``, ``b_b`` for a ghost pair (the cell edge at the domain end). With
+    ``flux_cap = 1/(2 dt)`` a pair's mass flux is at most ``flux_cap`` times its
+    donor's mass: a particle gives at most half its mass through each of its
+    two sides in a forward-Euler stage of length dt, so no mass goes negative
+    (each SSP stage is such a step)."""
     ne = xe.shape[0]
     lo = max(first - 1, 0)
     hi = min(first + n, ne - 1)  # pairs (k, k+1), k = lo .. hi - 1, one of them a particle
@@ -185,7 +258,13 @@ def _pair_rates(xe, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, m
         if he[k] <= 0.0 or he[k + 1] <= 0.0:
             continue  # nothing across a front node (its pressure is zero)
         half = 0.5 * (xe[k + 1] - xe[k])
-        force, flux = pair_force(he[k] + half * sh[k], he[k + 1] - half * sh[k + 1],
+        h_left = he[k] + half * sh[k]
+        h_right = he[k + 1] - half * sh[k + 1]
+        if sloped:  # the surface less the bottom, never below it (hydrostatic reconstruction)
+            bf = b_a if k < first else (b_b if k + 1 >= first + n else bm[k - first])
+            h_left = max(ee[k] + half * sh[k] - bf, 0.0)
+            h_right = max(ee[k + 1] - half * sh[k + 1] - bf, 0.0)
+        force, flux = pair_force(h_left, h_right,
                                  ue[k] + half * su[k], ue[k + 1] - half * su[k + 1],
                                  0.5 * (he[k] + he[k + 1]), 0.5 * (c_k + c_next), g, nu, beta, kappa, pairwise)
         left = k - first  # the pair's particles (a ghost or an array end has none)
@@ -193,6 +272,9 @@ def _pair_rates(xe, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, m
         has_left = left >= 0 and k > 0
         has_right = right < n and k + 1 < ne - 1
         if mass_form and left >= 0 and right < n:  # particle-particle pairs exchange mass
+            if flux_cap > 0.0:
+                most = flux_cap * (m[right] if flux > 0.0 else m[left])
+                flux = min(max(flux, -most), most)
             carried = 0.5 * flux * (ue[k + 1] - ue[k])  # the mass moves at the pair's mean u
             if has_left:
                 dq[left] += flux
@@ -212,28 +294,41 @@ def _pair_rates(xe, he, ue, sh, su, first, n, m, g, nu, beta, kappa, pairwise, m
 
 
 @njit(cache=True)
-def _stage_done(x1, q1, u1, h, m, a, b, mass_form):
+def place_all_fronts(x, h, u, m, mass_form, bottom, g):
+    """The front nodes' rule: over a bottom the shoreline (:func:`.front.place_fronts_on_bottom`),
+    on a flat bed the celerity line (mass form or not)."""
+    if bottom.shape[1] > 0:
+        place_fronts_on_bottom(x, h, u, m, bottom, mass_form, g)
+    elif mass_form:
+        place_fronts_mass(x, h, u, m)
+    else:
+        place_fronts(x, h, u, m)
+
+
+@njit(cache=True)
+def _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom, g):
     """``(h1, m1)`` after a stage from the integrated q1 (h, or m with
     ``mass_form``: the depth then from the masses), front nodes placed."""
     if mass_form:
         h1 = np.empty_like(q1)
         depth_from_mass(x1, q1, h1, a, b)
-        place_fronts_mass(x1, h1, u1, q1)
+        place_all_fronts(x1, h1, u1, q1, True, bottom, g)
         return h1, q1
-    place_fronts(x1, q1, u1, m)
+    place_all_fronts(x1, q1, u1, m, False, bottom, g)
     return q1, m
 
 
 @njit(cache=True)
 def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
-            theta, pairwise, mass_form, scheme):
+            theta, pairwise, mass_form, scheme, bottom):
     """One SSP Runge-Kutta step, 2 or 3 stages, written with increments
     (``y1 = y + dt k1``; RK2: ``y' = y + dt (k1 + k2)/2``; RK3: ``y2 = y + dt (k1 + k2)/4``,
     ``y' = y + dt (k1 + k2 + 4 k3)/6``: the Shu-Osher convex combinations
     rearranged, so that a state whose rates vanish is kept to the last bit).
     Returns the new ``(x, h, u, m)``, the number of linear fallbacks over the
-    stages and the mass that came in through the open ends in the mass form
-    (integrated with the same weights, so ``sum m`` changes by exactly it).
+    stages, the mass that came in through the open ends in the mass form
+    (integrated with the same weights, so ``sum m`` changes by exactly it) and
+    likewise the momentum the bottom's force gave (``sum_j S_j``, 0 on a flat bed).
     The integrated depth variable q is h, or with ``mass_form`` the mass m."""
     n = x.shape[0]
     kx1 = np.empty(n)
@@ -243,14 +338,15 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
     kq2 = np.empty(n)
     ku2 = np.empty(n)
     q = m if mass_form else h
-    fb, f1 = rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
-                 theta, pairwise, mass_form, kx1, kq1, ku1)
+    cap = 0.5 / dt if bottom.shape[1] > 0 and dt > 0.0 else 0.0  # positive masses over a bottom (_pair_rates)
+    fb, f1, s1 = rhs(x, h, u, m, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
+                     theta, pairwise, mass_form, bottom, cap, kx1, kq1, ku1)
     x1 = x + dt * kx1
     q1 = q + dt * kq1
     u1 = u + dt * ku1
-    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form)
-    fb2, f2 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
-                  theta, pairwise, mass_form, kx2, kq2, ku2)
+    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom, g)
+    fb2, f2, s2 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng,
+                      limit, theta, pairwise, mass_form, bottom, cap, kx2, kq2, ku2)
     fb += fb2
     w = 0.5 if scheme == SSP_RK2 else 0.25
     x1 = np.empty(n)
@@ -263,11 +359,11 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
         x1[j] = x[j] + w * dt * kx1[j]
         q1[j] = q[j] + w * dt * kq1[j]
         u1[j] = u[j] + w * dt * ku1[j]
-    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form)
+    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom, g)
     if scheme == SSP_RK2:
-        return x1, h1, u1, m1, fb, 0.5 * dt * (f1 + f2)
-    fb3, f3 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng, limit,
-                  theta, pairwise, mass_form, kx2, kq2, ku2)
+        return x1, h1, u1, m1, fb, 0.5 * dt * (f1 + f2), 0.5 * dt * (s1 + s2)
+    fb3, f3, s3 = rhs(x1, h1, u1, m1, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, radius, kind, alpha, ng,
+                      limit, theta, pairwise, mass_form, bottom, cap, kx2, kq2, ku2)
     fb += fb3
     x1 = np.empty(n)
     q1 = np.empty(n)
@@ -276,144 +372,5 @@ def rk_step(x, h, u, m, dt, a, b, left_bc, right_bc, g, nu, beta, kappa, fit, ra
         x1[j] = x[j] + dt * (kx1[j] + 4.0 * kx2[j]) / 6.0
         q1[j] = q[j] + dt * (kq1[j] + 4.0 * kq2[j]) / 6.0
         u1[j] = u[j] + dt * (ku1[j] + 4.0 * ku2[j]) / 6.0
-    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form)
-    return x1, h1, u1, m1, fb, dt * (f1 + f2 + 4.0 * f3) / 6.0
-
-
-@njit(cache=True)
-def time_step(x, h, u, g, cfl, nu, beta, kappa):
-    """``(dt, j)``: the step and the particle that limits it,
-
-        dt = cfl min_j s_j / w_j,   w_j = max(c_j + |du_j|, 2 nu (c_j + 2 beta |du_j|), 2 kappa c_j),
-
-    ``s_j`` the smaller of the particle's gaps, ``c_j = sqrt(g h_j)``, ``|du_j|``
-    its larger velocity jump to a neighbour; at the two end particles
-    ``|u_j| + c_j`` takes the place of ``c_j + |du_j|``. dt = 0 for a degenerate gap.
-
-    Why these speeds. The particles move with the fluid, so what limits the
-    step is Galilean invariant: the waves run at c relative to the particles,
-    and neighbours close in at |du|, which cfl < 1 keeps below one gap per step.
-    Only the end particles see the absolute velocity: the open-end management
-    expects an end particle to move by less than a gap per step, and at a wall
-    its distance to the wall is about half a gap (for subcritical flow |u| < c,
-    cfl < 1 keeps it inside). The dissipative pair terms: on the grid-scale
-    mode the limiter zeroes the slopes and the centred acoustic terms vanish,
-    so u and h decouple and damp at the rates ``4 nu (c + 2 beta |du|) / s`` (Pi,
-    the quadratic term linearised) and ``4 kappa c / s`` (F); the larger of the
-    two, not their sum, is the eigenvalue, and ``w`` makes it ``2 w / s``, inside
-    the negative real interval of SSP-RK3 (2.51) / SSP-RK2 (2) for cfl <= 1.25 / 1.
-    Over all modes, linearised on uniform particles (eigenvalues
-    ``(c dt / s) (-4 nu sin^2(theta/2) +- i sqrt(sin^2 theta (3/2 - cos(theta)/2)))``
-    for nu = kappa), SSP-RK3 is stable up to ``c dt / s`` = 1.19 with the Rusanov
-    values nu = kappa = 1/2 and 1.39 without dissipation; SSP-RK2 up to 1.0,
-    and not at all without dissipation."""
-    n = x.shape[0]
-    best = np.inf
-    which = 0
-    for j in range(n):
-        s = np.inf
-        jump = 0.0
-        if j > 0:
-            s = x[j] - x[j - 1]
-            jump = abs(u[j] - u[j - 1])
-        if j + 1 < n:
-            s = min(s, x[j + 1] - x[j])
-            jump = max(jump, abs(u[j + 1] - u[j]))
-        if not s > 0.0:
-            return 0.0, j
-        c = math.sqrt(g * max(h[j], 0.0))
-        w = abs(u[j]) + c if j == 0 or j == n - 1 else c + jump
-        w = max(w, 2.0 * nu * (c + 2.0 * beta * jump), 2.0 * kappa * c)
-        if w > 0.0 and cfl * s / w < best:
-            best = cfl * s / w
-            which = j
-    return best, which
-
-
-@njit(cache=True)
-def check_state(x, h, u, a, b, left_bc, right_bc):
-    """0 if the state is admissible, else a code: 1 non-finite, 2 negative depth,
-    3 particles out of order (crossed), 4 through a wall."""
-    n = x.shape[0]
-    for j in range(n):
-        if not (math.isfinite(x[j]) and math.isfinite(h[j]) and math.isfinite(u[j])):
-            return 1
-    for j in range(n):
-        if h[j] < 0.0:
-            return 2
-    for j in range(n - 1):
-        if not x[j + 1] > x[j]:
-            return 3
-    if left_bc == REFLECTIVE and n > 0 and x[0] <= a:
-        return 4
-    if right_bc == REFLECTIVE and n > 0 and x[n - 1] >= b:
-        return 4
-    return 0
-
-
-@njit(cache=True)
-def cell_lengths(x, h, a, b):
-    """Voronoi lengths clipped to [a, b]: interior edges at midpoints; the outer
-    edge of an end particle at the domain end; a front node (h = 0) has no
-    cell, its wet neighbour's cell reaching to it."""
-    n = x.shape[0]
-    edges = np.empty(n + 1)
-    edges[0] = a
-    edges[n] = b
-    for j in range(n - 1):
-        edges[j + 1] = 0.5 * (x[j] + x[j + 1])
-    for j in range(n):
-        if h[j] <= 0.0:
-            if j > 0:
-                edges[j] = x[j]
-            if j + 1 < n:
-                edges[j + 1] = x[j]
-    out = np.empty(n)
-    for j in range(n):
-        out[j] = edges[j + 1] - edges[j] if h[j] > 0.0 else 0.0
-    return out
-
-
-@njit(cache=True)
-def totals(x, h, u, m, a, b):
-    """``(int h, int h u)`` over [a, b] of the linear interpolant of h and u
-    (constant beyond the ends, zero beyond a front node: what the solver's
-    reconstruction integrates to), and ``(sum m, sum m u)`` of the particles."""
-    n = x.shape[0]
-    mass = 0.0
-    mom = 0.0
-    for j in range(n - 1):
-        d = x[j + 1] - x[j]
-        h0, h1, u0, u1 = h[j], h[j + 1], u[j], u[j + 1]
-        mass += 0.5 * d * (h0 + h1)
-        mom += d * (2.0 * h0 * u0 + h0 * u1 + h1 * u0 + 2.0 * h1 * u1) / 6.0
-    if n > 0:
-        mass += h[0] * (x[0] - a) + h[n - 1] * (b - x[n - 1])
-        mom += h[0] * u[0] * (x[0] - a) + h[n - 1] * u[n - 1] * (b - x[n - 1])
-    pm = 0.0
-    pmu = 0.0
-    for j in range(n):
-        pm += m[j]
-        pmu += m[j] * u[j]
-    return mass, mom, pm, pmu
-
-
-@njit(cache=True)
-def boundary_flux(x, h, u, left_bc, right_bc, g):
-    """Fluxes into the domain ``(mass at a, mass at b, momentum at a, momentum
-    at b)`` from the end particles' states (zero-gradient outflow; a wall passes
-    only the pressure g h^2/2); a dry end (front node) passes nothing."""
-    n = x.shape[0]
-    if n == 0:
-        return 0.0, 0.0, 0.0, 0.0
-    h0, u0 = h[0], u[0]
-    h1, u1 = h[n - 1], u[n - 1]
-    if left_bc == REFLECTIVE:
-        ml, pl = 0.0, 0.5 * g * h0 * h0
-    else:
-        ml, pl = h0 * u0, h0 * u0 * u0 + 0.5 * g * h0 * h0
-    if right_bc == REFLECTIVE:
-        mr, pr = 0.0, -0.5 * g * h1 * h1
-    else:
-        mr, pr = -h1 * u1, -(h1 * u1 * u1 + 0.5 * g * h1 * h1)
-    return ml, mr, pl, pr
+    h1, m1 = _stage_done(x1, q1, u1, h, m, a, b, mass_form, bottom, g)
+    return x1, h1, u1, m1, fb, dt * (f1 + f2 + 4.0 * f3) / 6.0, dt * (s1 + s2 + 4.0 * s3) / 6.0
