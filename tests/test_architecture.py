@@ -156,3 +156,52 @@ def test_a_bad_parameter_value_is_one_sentence_and_exit_2_before_anything_runs(s
 def test_an_unknown_parameter_is_one_sentence_and_exit_2(tmp_path):
     proc = run_cli("run", "sod", "--param", "no_such_thing=1", "--out", tmp_path, "--no-report", "--quiet")
     assert proc.returncode == 2 and "no_such_thing" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+# what each third-party module an installed pmbench imports is part of; the core
+# dependencies must cover everything outside an optional extra's modules
+IMPORT_TO_DISTRIBUTION = {"numpy": "numpy", "numba": "numba", "pluggy": "pluggy", "pandas": "pandas",
+                          "matplotlib": "matplotlib", "platformdirs": "platformdirs", "scipy": "scipy",
+                          "llvmlite": "llvmlite", "PIL": "pillow", "cycler": "cycler"}
+# hard requirements of a core dependency, so installed with it
+TRANSITIVE = {"llvmlite": "numba", "pillow": "matplotlib", "cycler": "matplotlib"}
+EXTRA_MODULES = {"distributed": "dask", "dask": "dask", "pytest": "test"}  # import name -> the extra providing it
+
+
+def _core_dependencies() -> set[str]:
+    import re
+    import tomllib
+    deps = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
+    return {re.split(r"[<>=!~\[; ]", d, maxsplit=1)[0].lower() for d in deps}
+
+
+def _third_party_imports(path: Path) -> set[str]:
+    import sys
+    ours = {"pmbench", "pmbench_plugins", "pmbench_cases", "conftest"}
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                 else [node.module] if isinstance(node, ast.ImportFrom) and not node.level and node.module
+                 else [])
+        for name in names:
+            top = name.split(".")[0]
+            if top not in sys.stdlib_module_names and top not in ours:
+                out.add(top)
+    return out
+
+
+def test_every_import_of_the_installed_code_is_a_declared_dependency():
+    """A plain ``pip install .`` must be enough for ``pmbench run --all``: every
+    third-party module imported by src/, plugins/ or cases/ is a core dependency,
+    or belongs to an optional extra (dask, pytest) imported only where it is used."""
+    core = _core_dependencies()
+    missing = {}
+    for folder in ("src/pmbench", "plugins", "cases"):
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            for top in _third_party_imports(path):
+                if top in EXTRA_MODULES:
+                    continue
+                dist = IMPORT_TO_DISTRIBUTION.get(top, top)
+                if dist not in core and TRANSITIVE.get(dist) not in core:
+                    missing.setdefault(top, []).append(str(path.relative_to(ROOT)))
+    assert not missing, f"imported but not in [project].dependencies: {missing}"

@@ -176,20 +176,22 @@ def _steps(expr, a: float, b: float, samples: int) -> list[float]:
     d = np.abs(np.diff(v))
     typical = float(np.median(d)) if d.size else 0.0
     scale = max(float(np.max(np.abs(v))), 1e-300)
-    out = []
-    for i in np.nonzero(d > 50.0 * typical + 1e-12 * scale)[0]:
-        lo, hi = float(x[i]), float(x[i + 1])
-        vlo, vhi = float(v[i]), float(v[i + 1])
-        for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            vm = float(expr(np.array([mid]))[0])
-            if abs(vm - vlo) > abs(vhi - vm):
-                hi, vhi = mid, vm
-            else:
-                lo, vlo = mid, vm
-        if abs(vhi - vlo) > 0.25 * d[i]:  # still a step at round-off width: a discontinuity
-            out.append(0.5 * (lo + hi))
-    return out
+    idx = np.nonzero(d > 50.0 * typical + 1e-12 * scale)[0]
+    if idx.size == 0:
+        return []
+    # bisect every candidate interval at once: keep the half with the larger step
+    lo, hi = x[idx].copy(), x[idx + 1].copy()
+    vlo, vhi = v[idx].copy(), v[idx + 1].copy()
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        vm = expr(mid)
+        left = np.abs(vm - vlo) > np.abs(vhi - vm)
+        hi = np.where(left, mid, hi)
+        vhi = np.where(left, vm, vhi)
+        lo = np.where(left, lo, mid)
+        vlo = np.where(left, vlo, vm)
+    still = np.abs(vhi - vlo) > 0.25 * d[idx]  # still a step at round-off width: a discontinuity
+    return [float(p) for p in 0.5 * (lo + hi)[still]]
 
 
 def _rebuild_tree(source, tree):
