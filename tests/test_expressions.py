@@ -63,3 +63,15 @@ def test_whitelist_rejects(src):
 def test_constant_detection():
     assert Expression("pi * 2").is_constant and not Expression("x + 1").is_constant
     np.testing.assert_array_equal(Expression("3")(X), np.full(X.shape, 3.0))
+
+
+@pytest.mark.parametrize("source, jumps, kinks", [
+    ("where(x < 0.3, 1.0, 2.0) + where(x < 0.7, 0.0, 0.5)", [0.3, 0.7], []),
+    ("maximum(0.0, 1.0 - abs(x - 0.5) / 0.2)", [], [0.3, 0.5, 0.7]),
+    ("sin(2*pi*x) + 10*tanh((x - 0.5) / 0.01)", [], []),   # steep but smooth: no break
+    ("where(x < 0.25, x, 0.25) + where(x < 0.6, 0.0, 1.0)", [0.6], [0.25]),
+])
+def test_breaks_are_found_to_round_off_and_smooth_steep_data_has_none(source, jumps, kinks):
+    e = Expression(source)
+    assert e.jumps(0.0, 1.0) == pytest.approx(jumps, abs=1e-12)
+    assert e.kinks(0.0, 1.0) == pytest.approx(kinks, abs=1e-12)

@@ -191,7 +191,11 @@ def _steps(expr, a: float, b: float, samples: int) -> list[float]:
         lo = np.where(left, lo, mid)
         vlo = np.where(left, vlo, vm)
     still = np.abs(vhi - vlo) > 0.25 * d[idx]  # still a step at round-off width: a discontinuity
-    return [float(p) for p in 0.5 * (lo + hi)[still]]
+    out = []
+    for p in np.sort(0.5 * (lo + hi)[still]):  # a break on a grid point is found from both sides
+        if not out or p - out[-1] > 0.5 * (x[1] - x[0]):
+            out.append(float(p))
+    return out
 
 
 def _rebuild_tree(source, tree):
