@@ -30,13 +30,13 @@ from pathlib import Path
 import pandas as pd
 
 from . import build
+from .case.expect import ROUND_OFF, round_off_limit
 from .orders import convergence_table
 from .store import KEY, read_results
 from .text import text_table
 
 ERROR_PREFIXES = ("l1_", "l2_", "linf_", "particle_linf_")
 DRIFT_PREFIX = "drift_"
-ROUND_OFF = 1e-12
 ACCURACY_FILES = ("results.csv", "verdicts.csv", "convergence.csv", "meta.json")
 
 
@@ -153,7 +153,7 @@ def compare(base, new, rel: float = 0.01, order_drop: float = 0.05, time_rel: fl
             else:
                 field_ = col.split("_", 1)[1] if not col.startswith("particle_linf_") else col[len("particle_linf_"):]
                 norm = _f(nr, f"norm_l1_{field_}")
-                floor = ROUND_OFF * (norm if math.isfinite(norm) and norm > 0 else 1.0)
+                floor = round_off_limit(norm)
             ratio = nv / bv if bv > 0 else float("inf") if nv > 0 else 1.0
             if nv > bv * (1 + rel) + floor:
                 out.append(dict(ident, kind="regression", what="accuracy", column=col, base=bv, new=nv, ratio=ratio,

@@ -28,7 +28,7 @@ import re
 import numpy as np
 import pandas as pd
 
-from .case.expect import ROUND_OFF
+from .case.expect import round_off_limit
 from .metrics import convergence_order
 
 PASS, EXPECTED, UNEXPECTED, FAILS, UNEXPECTED_PASS, NONE = (
@@ -58,7 +58,7 @@ def row_problems(case, exp, row) -> list[str]:
     if exp.exact:
         for f in case.fields:
             err, norm = _num(row, f"l1_{f}"), _num(row, f"norm_l1_{f}")
-            limit = ROUND_OFF * max(norm, 1e-300) if math.isfinite(norm) else ROUND_OFF
+            limit = round_off_limit(norm)
             if not err <= limit:
                 out.append(f"l1_{f} {_g(err)} is not round-off (> {_g(limit)}) at n = {n}")
     for total in case.system.conserved:

@@ -25,12 +25,21 @@ its own table has no expectation).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+import math
 from typing import Any, Mapping
 
 from .model import CaseError, key_text
 from .numbers import is_number
 
 ROUND_OFF = 1e-12
+
+
+def round_off_limit(norm: float) -> float:
+    """The largest L1 error that is still round-off: ROUND_OFF times the exact
+    field's L1 norm, or ROUND_OFF itself where that field vanishes (u = 0 of a
+    lake at rest) or has no norm."""
+    return ROUND_OFF * norm if math.isfinite(norm) and norm > 0 else ROUND_OFF
+
 FIELD_KEYS = ("order", "order_last", "l1", "linf")
 KEYS = (*FIELD_KEYS, "drift", "exact", "fails", "max", "min", "note", "variants")
 

@@ -18,12 +18,12 @@ from pathlib import Path
 import pandas as pd
 
 from .. import build as meta
+from ..case.expect import round_off_limit
 from ..models import SYSTEMS
 from ..store import read_csv, read_results
 from ..verdicts import GROUP, NONE, SEVERITY, UNEXPECTED, VERDICTS
 from .colors import Palette, label
 
-ROUND_OFF = 1e-12  # an L1 error below this fraction of the field's L1 norm is round-off ("exact")
 NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
 
@@ -219,7 +219,7 @@ def exact_floor(rows: pd.DataFrame, f: str) -> float:
     """Errors at or below this are round-off: ROUND_OFF times the largest L1 norm of the field."""
     norms = _num_col(rows, f"norm_l1_{f}")
     norm = float(norms.max()) if norms.notna().any() else float("nan")
-    return ROUND_OFF * norm if math.isfinite(norm) and norm > 0 else ROUND_OFF
+    return round_off_limit(norm)
 
 
 def is_round_off(err: float, floor: float) -> bool:
