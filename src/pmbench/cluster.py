@@ -208,7 +208,9 @@ class DaskExecutor(cf.Executor):
         _, msg = event
         with self._lock:
             sub = self._tasks.get(msg.get("key")) if isinstance(msg, dict) else None
-            if sub is not None:  # (events of other clients' tasks are ignored)
+            # (events of other clients' tasks are ignored; so is a retry's start once the
+            # watchdog is stopping the task: sub.worker must stay the worker it restarts)
+            if sub is not None and not sub.stopping:
                 sub.worker, sub.host, sub.started = msg.get("worker", ""), msg.get("host", ""), time.monotonic()
 
     def _finished(self, key, inner) -> None:
