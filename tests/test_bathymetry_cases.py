@@ -90,3 +90,21 @@ def test_momentum_over_a_slope_is_judged_net_of_the_source_or_not_at_all():
     hist["source_momentum"] = [0.0, 0.3]  # the solver's own integral of -g h b'
     d = conservation_drift(case, pmbench.Result(t=1.0, x=x, fields=fields, history=hist))
     assert d["drift_momentum"] == 0.0
+
+
+def test_the_report_draws_the_free_surface_over_the_bottom():
+    """A profile over a bottom carries b at the plotting grid, the zoom and the
+    particles, so the report draws eta = h + b (exactly level for a lake at
+    rest); a flat bed carries none and is drawn as h."""
+    from pmbench.runner.rows import profile_of
+    case = pmbench.load_case("lake-at-rest-emerged")
+    res = pmbench.solve(case, "fv-reference", 200)
+    prof = profile_of(case, res)
+    b = lambda x: np.maximum(0, 0.2 - 0.05 * (x - 10) ** 2)  # the case's bottom, by hand
+    for key in ("grid", "zoom", "particle"):
+        np.testing.assert_allclose(prof[f"bottom_{key}"], b(prof[f"{key}_x"]), atol=1e-15)
+    wet = prof["exact_h"] > 0
+    np.testing.assert_allclose((prof["exact_h"] + prof["bottom_grid"])[wet], 0.1, atol=1e-15)
+    assert prof["zoom_what"] == "the shoreline"
+    flat = pmbench.load_case("dam-break-wet")
+    assert not any(k.startswith("bottom_") for k in profile_of(flat, pmbench.solve(flat, "fv-reference", 100)))

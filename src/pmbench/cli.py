@@ -181,7 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
             sp.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
                             help="run on the workers of this running Dask scheduler (implies --executor dask)")
         sp.add_argument("--timeout", type=_seconds, default=120.0, help="time limit per run in seconds, warm-up included (default 120)")
-        sp.add_argument("--quiet", action="store_true", help="no progress output")
+        sp.add_argument("-q", "--quiet", action="store_true", help="no progress output")
         if out:
             sp.add_argument("--out", default=commands.DEFAULT_OUT, help=f"output directory (default {commands.DEFAULT_OUT}/)")
             sp.add_argument("--no-report", action="store_true", help="write the CSV files only")

@@ -2,7 +2,8 @@
 against the exact (or reference) solution at t_end, drawn on top, thin and
 dark; a zoom on the sharpest feature with the particles (or cell values) as
 markers; and, in a panel of their own, the failed runs' last state at the
-time each stopped (never on the "at t_end" panels)."""
+time each stopped (never on the "at t_end" panels). Shallow water over a
+bottom draws the free surface eta = h + b in place of h, over the bottom b."""
 
 from __future__ import annotations
 
@@ -43,9 +44,24 @@ def series_profiles(rows, load_profile):
     return ok, failed, stateless
 
 
+def _lift(prof, f, where):
+    """What to add to field f's values at the points ``where`` (grid, zoom,
+    particle): the bottom, where h is drawn as the free surface h + b."""
+    return prof.get(f"bottom_{where}", 0.0) if f == "h" else 0.0
+
+
 def _draw_exact(ax, prof, f, xkey, ykey, name):
     if ykey in prof:
-        ax.plot(prof[xkey], prof[ykey], label=name, **EXACT_STYLE)
+        ax.plot(prof[xkey], prof[ykey] + _lift(prof, f, xkey[:-2]), label=name, **EXACT_STYLE)
+
+
+def _draw_bottom(ax, prof, xkey):
+    """The bottom b(x), filled, under the free surface."""
+    b = prof.get(f"bottom_{xkey[:-2]}")
+    if b is not None:
+        lo = float(np.min(b)) - 0.05 * max(float(np.ptp(b)), 1e-12)
+        ax.fill_between(prof[xkey], lo, b, color="0.82", lw=0, zorder=0, label="bottom b")
+        ax.plot(prof[xkey], b, color="0.45", lw=0.8, zorder=0.5)
 
 
 def _waves(ax, prof, lo=None, hi=None):
@@ -85,27 +101,34 @@ def profile_figure(rows, fields, palette: Palette, load_profile, t_end=None, ref
         for lab, solver, variant, n, prof in ok:
             c, ls = styles[lab]
             if f"recon_{f}" in prof:
-                ax.plot(prof["grid_x"], prof[f"recon_{f}"], color=c, lw=1.3, ls=ls, label=f"{lab}, n = {n}")
+                ax.plot(prof["grid_x"], prof[f"recon_{f}"] + _lift(prof, f, "grid"), color=c, lw=1.3, ls=ls,
+                        label=f"{lab}, n = {n}")
             if axz is not None and f"zoomrecon_{f}" in prof:
-                axz.plot(prof["zoom_x"], prof[f"zoomrecon_{f}"], color=c, lw=1.1, ls=ls)
+                axz.plot(prof["zoom_x"], prof[f"zoomrecon_{f}"] + _lift(prof, f, "zoom"), color=c, lw=1.1, ls=ls)
                 if f"particle_{f}" in prof:
-                    px, pv = prof["particle_x"], prof[f"particle_{f}"]
+                    px, pv = prof["particle_x"], prof[f"particle_{f}"] + _lift(prof, f, "particle")
                     sel = (px >= prof["zoom_x"][0]) & (px <= prof["zoom_x"][-1])
                     axz.plot(px[sel], pv[sel], ls="none", marker="o", ms=3, mfc="none", mew=0.8, color=c)
         first = ok[0][4] if ok else (failed[0][4] if failed else {})
+        surface = f == "h" and "bottom_grid" in first
+        name = "free surface h + b" if surface else f
+        if surface:
+            _draw_bottom(ax, first, "grid_x")
         _draw_exact(ax, first, f, "grid_x", f"exact_{f}", exact_name)
         _waves(ax, first)
-        ax.set_title(f"{f} at t{when}" + ("" if ok else ": no ok run"))
+        ax.set_title(f"{name} at t{when}" + ("" if ok else ": no ok run"))
         ax.set_xlabel("x")
-        ax.set_ylabel(f)
+        ax.set_ylabel("h + b" if surface else f)
         if not ok:
             no_data(ax, "no run finished ok")
         if axz is not None:
+            if surface and "zoom_x" in first:
+                _draw_bottom(axz, first, "zoom_x")
             _draw_exact(axz, first, f, "zoom_x", f"zoomexact_{f}", exact_name)
             if "zoom_x" in first:
                 _waves(axz, first, first["zoom_x"][0], first["zoom_x"][-1])
             what = next((p.get("zoom_what") for *_, p in ok if p.get("zoom_what")), "the sharpest feature")
-            axz.set_title(f"{f}, zoom on {what} (markers: particles or cells)")
+            axz.set_title(f"{name}, zoom on {what} (markers: particles or cells)")
             axz.set_xlabel("x")
         h, lb = ax.get_legend_handles_labels()
         handles += h
@@ -119,12 +142,12 @@ def profile_figure(rows, fields, palette: Palette, load_profile, t_end=None, ref
             t = prof.get("failed_at", float("nan"))
             tt = f"{t:.3g}" if np.isfinite(t) else "?"
             c, ls = styles[lab]
-            ax.plot(prof["particle_x"], prof[f"particle_{f}"], ls=ls, lw=0.9, marker=".", ms=2.5, color=c,
+            ax.plot(prof["particle_x"], prof[f"particle_{f}"] + _lift(prof, f, "particle"), ls=ls, lw=0.9, marker=".", ms=2.5, color=c,
                     label=f"{lab}, n = {n}: failed at t = {tt}")
         ax.set_title(f"{f} of the failed runs: the state when each stopped (not t_end)"
                      + (f"; no state left by {', '.join(stateless)}" if stateless else ""))
         ax.set_xlabel("x")
-        ax.set_ylabel(f)
+        ax.set_ylabel("h + b" if f == "h" and any("bottom_particle" in p for *_, p in failed) else f)
         h, lb = ax.get_legend_handles_labels()
         handles += h
         labels += lb

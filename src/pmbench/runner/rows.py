@@ -103,10 +103,13 @@ def profile_of(case, res: Result, points: int = PROFILE_POINTS) -> dict:
     sharp = ([w for w in waves if w.kind == "shock"] or [w for w in waves if w.kind == "contact"]
              or [w for w in waves if w.kind == "dry_front"] or waves)
     walls = [xw for xw, end in ((a, case.domain.left), (b, case.domain.right)) if end == "reflective"]
+    shores = [w for w in waves if w.kind == "dry_front"]
     if sharp or walls:
-        # a wall is where methods fail (wall heating); otherwise the sharpest wave
-        centre = walls[0] if walls else sharp[0].x
-        out["zoom_what"] = "the wall" if walls else f"the {sharp[0].kind.replace('_', ' ')}"
+        # a shoreline is where shallow-water methods fail, a wall where gas dynamics does
+        # (wall heating); otherwise the sharpest wave
+        centre = shores[0].x if shores else walls[0] if walls else sharp[0].x
+        out["zoom_what"] = ("the shoreline" if shores else "the wall" if walls
+                            else f"the {sharp[0].kind.replace('_', ' ')}")
         half = 0.04 * (b - a)
         xz = np.linspace(max(a, centre - half), min(b, centre + half), ZOOM_POINTS)
         out["zoom_x"] = xz
@@ -116,6 +119,11 @@ def profile_of(case, res: Result, points: int = PROFILE_POINTS) -> dict:
         if res.ok and len(res.x):
             for f, v in res.reconstruct(xz).items():
                 out[f"zoomrecon_{f}"] = v
+    if case.equations == "shallow_water" and not case.system.flat(case.parameters):
+        # the report draws the free surface eta = h + b over the bottom b
+        for key, xs in (("grid", xg), ("zoom", out.get("zoom_x")), ("particle", out.get("particle_x"))):
+            if xs is not None:
+                out[f"bottom_{key}"] = case.system.bottom_at(case.parameters, xs)
     hist = res.history
     if hist is not None and len(hist):
         for c in hist.columns:
