@@ -180,6 +180,21 @@ def test_a_cluster_run_gives_the_local_runs_errors(loopback, tmp_path):
                 assert x[key] == pytest.approx(y[key], rel=1e-12, abs=0), (key, col)
 
 
+def test_a_scaling_study_runs_on_one_worker_and_the_client_writes_it(loopback, tmp_path):
+    """pmbench scaling --scheduler: the whole study in one worker process (a
+    shipped plugin's solver, so it ran there), its rows in the client's
+    scaling.csv; the sleeper's wall time is its sleep, so the fitted exponent
+    of total time against n is 0 within the timer's noise."""
+    proc = run_cli("scaling", "sod", "--solver", "sleeper", "--n", "40", "80", "160", "--plugins", TEST_SOLVERS,
+                   "--scheduler", loopback.address, "--out", tmp_path, "--no-report", "--quiet", env=_env(), timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    frame = pd.read_csv(tmp_path / "scaling.csv")
+    assert sorted(frame["n"]) == [40, 80, 160] and set(frame["status"]) == {"ok"}
+    assert set(frame["host"]) == {socket.gethostname()}  # the host that measured it (loopback: this one)
+    assert abs(frame["exponent"].iloc[0]) < 0.3  # a fixed sleep: no growth with n
+    assert "wall time ~ n^" in proc.stdout + proc.stderr
+
+
 def test_the_workers_load_the_plugin_folder_the_client_shipped(loopback, tmp_path):
     proc = run_cli("run", "sod", "--solver", "sleeper", "--param", "seconds=0.05", "--n", "40", "--plugins",
                    TEST_SOLVERS, "--scheduler", loopback.address, "--out", tmp_path, "--no-report", "--quiet",

@@ -153,8 +153,8 @@ def cmd_stability(args) -> int:
 
 def cmd_scaling(args) -> int:
     commands.scaling(args.case, args.solver, args.n, repeat=args.repeat, out=args.out, timeout=args.timeout,
-                     report=not args.no_report, plugin_paths=args.plugins, progress=Progress(args.quiet),
-                     command=_command(args))
+                     report=not args.no_report, plugin_paths=args.plugins, executor=args.executor,
+                     scheduler=args.scheduler, progress=Progress(args.quiet), command=_command(args))
     return 0
 
 
@@ -168,18 +168,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"pmbench {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
+    def cluster(sp, executor_help):
+        sp.add_argument("--executor", choices=("local", "dask"), default=None, help=executor_help)
+        sp.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                        help="run on the workers of this running Dask scheduler (implies --executor dask)")
+
     def common(sp, out=True, pool=True):
         sp.add_argument("--plugins", action="append", metavar="PATH", help="a plugin file or folder (repeatable; also PMBENCH_PLUGINS)")
         if pool:
             sp.add_argument("--jobs", type=_jobs, default=None, help="parallel worker processes (default: cores)")
             sp.add_argument("--memory", type=_megabytes, default=None, metavar="MB",
                             help="memory limit per worker in MB (default: 80%% of the machine shared by the workers)")
-            sp.add_argument("--executor", choices=("local", "dask"), default=None,
-                            help="local: the local worker pool (default); dask: Dask workers, a local cluster of "
-                                 "--jobs processes or the scheduler of --scheduler / PMBENCH_SCHEDULER "
-                                 "(pip install 'pmbench[dask]')")
-            sp.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
-                            help="run on the workers of this running Dask scheduler (implies --executor dask)")
+            cluster(sp, "local: the local worker pool (default); dask: Dask workers, a local cluster of --jobs "
+                        "processes or the scheduler of --scheduler / PMBENCH_SCHEDULER (pip install 'pmbench[dask]')")
         sp.add_argument("--timeout", type=_seconds, default=120.0, help="time limit per run in seconds, warm-up included (default 120)")
         sp.add_argument("-q", "--quiet", action="store_true", help="no progress output")
         if out:
@@ -242,6 +243,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--n", type=_resolution, nargs="+", required=True)
     sp.add_argument("--repeat", type=int, default=1, help="runs per n (the fastest counts)")
     common(sp, pool=False)
+    cluster(sp, "local: in this process (default); dask: the whole study on one Dask worker, of a local "
+                "cluster or of --scheduler / PMBENCH_SCHEDULER (pip install 'pmbench[dask]')")
     sp.set_defaults(func=cmd_scaling)
 
     sp = sub.add_parser("cache", help="where the compiled kernels are kept; 'clear' deletes them")

@@ -177,7 +177,7 @@ class DaskExecutor(cf.Executor):
         ``{"row": ..., "profile": ...}``, or :class:`ClusterError` when the scheduler is gone."""
         from .cluster_worker import run_announced
 
-        plugins = self._ship(plugin_paths)
+        plugins = self.ship(plugin_paths)
         slug = re.sub(r"[^A-Za-z0-9_.=-]+", "-", task.label).strip("-")
         key = f"pmbench-{slug}-{uuid.uuid4().hex[:12]}"
         sub = _Submitted(task, cf.Future())
@@ -188,7 +188,7 @@ class DaskExecutor(cf.Executor):
         sub.outer.add_done_callback(functools.partial(self._abandoned, key))
         return sub.outer
 
-    def _ship(self, plugin_paths) -> str:
+    def ship(self, plugin_paths) -> str:
         """Register the worker plugin of these plugin paths (once per set); returns its name."""
         from .cluster_worker import PmbenchWorkerPlugin
 
@@ -399,7 +399,7 @@ def dask_executor(scheduler: str | None = None, workers: int | None = None, memo
             say(f"connected to the Dask scheduler at {address}: {len(threads)} workers on {len(hosts)} hosts"
                 + ("; --jobs and --memory are the workers' own there" if workers or memory_mb else ""))
         else:
-            say(f"started a local Dask cluster of {len(threads)} worker processes (one thread each) at {address}")
+            say(f"started a local Dask cluster of {len(threads)} worker process{'es' if len(threads) != 1 else ''} (one thread each) at {address}")
         executor = DaskExecutor(client)
         yield executor
     finally:

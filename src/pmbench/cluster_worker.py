@@ -114,3 +114,17 @@ def run_announced(key: str, task, plugins: str = "") -> dict:
     folders = _LOCAL_FOLDERS.get(plugins, ())
     init_worker(folders)  # (cached per set of folders: this only selects it)
     return run_task(task, folders)
+
+
+def scaling_on_worker(case, solver: str, ns, timeout, repeat: int, plugins: str = ""):
+    """``pmbench scaling`` on a Dask worker: the whole study in this one
+    process (so its timings do not compete), with the registry of the plugin
+    set ``plugins``; returns the rows and the fitted exponents (the client
+    stores them)."""
+    from .runner.worker import init_worker, worker_registry
+    from .scaling import measure_scaling
+
+    init_worker(_LOCAL_FOLDERS.get(plugins, ()))
+    frame = measure_scaling(worker_registry(), case, solver, ns, timeout=timeout, repeat=repeat)
+    return frame, dict(frame.attrs)
+

@@ -244,22 +244,47 @@ def stability(case, solver, *, param=None, values=None, ns=(), out=DEFAULT_OUT, 
 
 
 def scaling(case, solver, ns, *, repeat: int = 1, out=DEFAULT_OUT, timeout=120.0, report: bool = True,
-            registry=None, plugin_paths=None, progress=None, command: str = "", say=_say):
-    """``pmbench scaling``: wall time against n in this process, with the fitted exponent."""
-    from .scaling import scaling_study
+            registry=None, plugin_paths=None, executor=None, scheduler=None, progress=None, command: str = "",
+            say=_say):
+    """``pmbench scaling``: wall time against n in one process — this one, or one
+    Dask worker (``executor="dask"`` or a ``scheduler``) — with the fitted exponent."""
+    from .scaling import scaling_study, store_scaling
     from .store import open_output
 
     registry = _registry(registry, plugin_paths, say)
     case = registry.case(case)
+    registry.solver(solver)  # an unknown name is exit 2 before anything starts
+    where = _executor(executor, scheduler, 1, None, say)
     fresh, note = open_output(out, command, [case])
     if note:
         say(note)
-    frame = scaling_study(registry, case, solver, ns, out_dir=out, timeout=timeout, progress=progress,
-                          repeat=repeat)
+    with where as ex:
+        if ex is None:
+            frame = scaling_study(registry, case, solver, ns, out_dir=out, timeout=timeout, progress=progress,
+                                  repeat=repeat)
+        else:
+            frame = _scaling_on_cluster(ex, case, solver, ns, timeout, repeat, registry.plugin_paths)
+            store_scaling(out, frame)
     exp = frame.attrs.get("exponent", float("nan"))
     say(f"{registry.solver(solver).name} on {case.name}: wall time ~ n^{exp:.3f}")
     if report:
         build_report(out, say=say)
+    return frame
+
+
+def _scaling_on_cluster(ex, case, solver, ns, timeout, repeat, plugin_paths):
+    """The whole scaling study as one task on one Dask worker (see :mod:`pmbench.scaling`)."""
+    from .cluster import ClusterError
+    from .cluster_worker import scaling_on_worker
+
+    plugins = ex.ship(plugin_paths) if hasattr(ex, "ship") else ""
+    try:
+        frame, attrs = ex.submit(scaling_on_worker, case, solver, list(ns), timeout, repeat, plugins).result()
+    except ClusterError:
+        raise
+    except Exception as exc:
+        raise ClusterError(f"the scaling study failed on its Dask worker ({type(exc).__name__}: {exc})") from None
+    frame.attrs.update(attrs)
     return frame
 
 
