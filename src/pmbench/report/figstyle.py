@@ -135,8 +135,11 @@ def png_bytes(fig) -> bytes:
     256-colour palette: a third of the bytes of RGBA for line plots, at no visible loss."""
     from PIL import Image
 
+    from .ticks import flatten_ticks
+
     fewer_ticks(fig)
     fig.set_dpi(DPI)
+    flatten_ticks(fig)
     fig.canvas.draw()
     rgb = np.ascontiguousarray(np.asarray(fig.canvas.buffer_rgba())[..., :3])
     plt.close(fig)
