@@ -141,9 +141,10 @@ def png_bytes(fig) -> bytes:
     fig.set_dpi(DPI)
     flatten_ticks(fig)
     fig.canvas.draw()
-    rgb = np.ascontiguousarray(np.asarray(fig.canvas.buffer_rgba())[..., :3])
+    w, h = fig.canvas.get_width_height(physical=True)
+    rgb = Image.frombytes("RGB", (w, h), fig.canvas.buffer_rgba(), "raw", "RGBX")  # alpha dropped while copying
     plt.close(fig)
-    img = Image.fromarray(rgb, "RGB").quantize(colors=256, method=Image.Quantize.FASTOCTREE)
+    img = rgb.quantize(colors=256, method=Image.Quantize.FASTOCTREE)
     buf = io.BytesIO()
     img.save(buf, format="png", dpi=(DPI, DPI), compress_level=6)
     return buf.getvalue()
