@@ -58,7 +58,7 @@ def build_report(out_dir, jobs: int | None = None) -> Path:
     ``jobs`` processes (default: cores)."""
     out = Path(out_dir)
     data = load(out)
-    page = Page(title="pmbench report")
+    page = Page(title="pmbench report", out_dir=out, jobs=jobs)  # figures are drawn as they are added
     headline(page, data)
     overview_section(page, data)
     winners_section(page, data)
@@ -72,7 +72,7 @@ def build_report(out_dir, jobs: int | None = None) -> Path:
     failures_section(page, data)
     about_section(page, data)
 
-    page.render_images(out, jobs=jobs)
+    page.render_images()
     figdir = out / "figures"
     figdir.mkdir(exist_ok=True)
     keep = {KEYS_FILE}

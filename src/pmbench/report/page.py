@@ -1,18 +1,15 @@
 """One document, two renderings: a self-contained HTML page (PNG figures
 embedded as data URIs, no script, nothing fetched) and Markdown (figures as
 files in ``figures/``). Blocks are added in reading order; figures are
-drawn later, in parallel processes (:meth:`Page.render_images`)."""
+drawn in parallel processes from the moment they are added (:mod:`.drawer`)."""
 
 from __future__ import annotations
 
 import base64
-import concurrent.futures as cf
 import html
-import os
-from functools import partial
 
-from . import figures
 from .colors import verdict_class
+from .drawer import Drawer
 from .page_css import CSS
 
 TOP = "verdict"  # the id of the first block: where every "top" link goes
@@ -43,11 +40,15 @@ class Verdict:
 
 
 class Page:
-    def __init__(self, title: str):
+    """``out_dir`` given: figures are drawn (or taken from the cache) from the moment they are
+    added, in ``jobs`` processes (default: cores), while the rest of the page is laid out."""
+
+    def __init__(self, title: str, out_dir=None, jobs: int | None = None):
         self.title = title
         self.blocks: list[tuple] = []
         self.images: dict[str, bytes] = {}
         self._jobs: list[tuple] = []
+        self._drawer = Drawer(out_dir, jobs) if out_dir is not None else None
 
     def add(self, *block):
         self.blocks.append(block)
@@ -68,34 +69,22 @@ class Page:
         self.add("/details")
 
     def img(self, name, alt, builder: str, *args, profiles: bool = False, caption: bool = True, **kwargs):
-        """A figure drawn later by ``figures.<builder>(*args, **kwargs[, load_profile=...])``."""
+        """A figure drawn by ``figures.<builder>(*args, **kwargs[, load_profile=...])``."""
         self._jobs.append((name, builder, args, kwargs, profiles))
         self.add("img", name, alt, caption)
+        if self._drawer is not None:
+            self._drawer.add(name, builder, args, kwargs, profiles)
 
-    def render_images(self, out_dir, jobs: int | None = None) -> None:
-        """Draw every figure whose inputs changed since it was last drawn (:mod:`.figcache`),
-        in parallel processes when there are several cores, the largest first."""
-        from .figcache import FigureCache, job_key
-
-        cache = FigureCache(out_dir)
-        self.keys, todo = {}, []
-        for name, builder, args, kwargs, profiles in self._jobs:
-            key = self.keys[name] = job_key(out_dir, builder, args, kwargs, profiles)
-            png = cache.get(name, key)
-            if png is None:
-                todo.append((name, builder, args, kwargs, profiles, str(out_dir)))
-            else:
-                self.images[name] = png
-        todo.sort(key=lambda job: job[1] == "stability_figure")  # the big case figures first, small maps last
-        jobs = max(1, int(jobs or os.cpu_count() or 1))
-        if jobs == 1 or len(todo) < 4:
-            results = list(map(_render, todo))
-        else:
-            with cf.ProcessPoolExecutor(max_workers=min(jobs, len(todo))) as pool:
-                results = list(pool.map(_render, todo, chunksize=1))
-        for (name, *_), data in zip(todo, results):
-            self.images[name] = data
-        self.drawn = len(todo)
+    def render_images(self, out_dir=None, jobs: int | None = None) -> None:
+        """Wait for every figure (:mod:`.drawer`): those whose inputs changed since they were last
+        drawn (:mod:`.figcache`) are drawn, the others read from the cache. A page made without
+        ``out_dir`` starts drawing here, in ``out_dir``."""
+        if self._drawer is None:
+            self._drawer = Drawer(out_dir, jobs)
+            for job in self._jobs:
+                self._drawer.add(*job)
+        self.images.update(self._drawer.finish())
+        self.keys, self.drawn = self._drawer.keys, self._drawer.drawn
 
     # --- HTML -----------------------------------------------------------------------
     def html(self) -> str:
@@ -178,15 +167,6 @@ def cell_html(x) -> str:
 
 def chip(verdict: str, text: str | None = None) -> str:
     return f'<span class="chip {verdict_class(verdict)}">{esc(text if text is not None else verdict)}</span>'
-
-
-def _render(job) -> bytes:
-    from ..store import load_profile
-
-    name, builder, args, kwargs, profiles, out_dir = job
-    if profiles:
-        kwargs = {**kwargs, "load_profile": partial(load_profile, out_dir)}
-    return figures.png_bytes(getattr(figures, builder)(*args, **kwargs))
 
 
 def _md_cell(x) -> str:

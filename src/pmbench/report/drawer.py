@@ -1,0 +1,93 @@
+"""Figures drawn while the page is still being laid out.
+
+A :class:`Drawer` takes each figure job as the page adds it: a figure whose
+inputs did not change since it was last drawn comes from the figure cache
+(:mod:`.figcache`); any other is queued at once. With ``jobs`` cores,
+``jobs - 1`` worker processes take the queue from its head, one figure at a
+time each, from the first figure the page adds; once the page is laid out
+(:meth:`Drawer.finish`), the main process draws from the queue's tail until
+the two meet, so every core draws and none waits for a long queue of
+another's. The PNG of a figure does not depend on which process drew it."""
+
+from __future__ import annotations
+
+import collections
+import concurrent.futures as cf
+import os
+import threading
+from functools import partial
+
+
+def render(job) -> bytes:
+    """The PNG of one job ``(name, builder, args, kwargs, profiles, out_dir)``."""
+    from ..store import load_profile
+    from . import figures
+
+    name, builder, args, kwargs, profiles, out_dir = job
+    if profiles:
+        kwargs = {**kwargs, "load_profile": partial(load_profile, out_dir)}
+    return figures.png_bytes(getattr(figures, builder)(*args, **kwargs))
+
+
+class Drawer:
+    def __init__(self, out_dir, jobs: int | None = None):
+        from .figcache import FigureCache
+
+        self.out_dir = str(out_dir)
+        self.cache = FigureCache(out_dir)
+        self.workers = max(1, int(jobs or os.cpu_count() or 1)) - 1
+        self.keys: dict[str, str] = {}  # the cache key of every figure
+        self.images: dict[str, bytes] = {}
+        self.drawn = 0  # figures drawn (not from the cache)
+        self._queue: collections.deque = collections.deque()  # (name, job) not yet given to anyone
+        self._lock = threading.RLock()  # the queue is fed to workers from the pool's thread too
+        self._running: list = []  # (name, future) given to a worker
+        self._busy = 0
+        self._pool = None
+
+    def add(self, name, builder, args, kwargs, profiles: bool) -> None:
+        from .figcache import job_key
+
+        key = self.keys[name] = job_key(self.out_dir, builder, args, kwargs, profiles)
+        png = self.cache.get(name, key)
+        if png is not None:
+            self.images[name] = png
+            return
+        with self._lock:
+            self._queue.append((name, (name, builder, args, kwargs, profiles, self.out_dir)))
+        self.drawn += 1
+        if self.workers:
+            if self._pool is None:
+                self._pool = cf.ProcessPoolExecutor(max_workers=self.workers)
+            self._feed()
+
+    def _feed(self, done=None):
+        with self._lock:
+            if done is not None:
+                self._busy -= 1
+            while self._busy < self.workers and self._queue:
+                name, job = self._queue[0]
+                future = self._pool.submit(render, job)  # a broken pool raises here: the main process draws it
+                self._queue.popleft()
+                self._busy += 1
+                self._running.append((name, future))
+                future.add_done_callback(self._feed)
+
+    def finish(self) -> dict[str, bytes]:
+        """Draw what is left (the main process from the tail, the workers from the head); returns the images."""
+        while True:
+            with self._lock:
+                if not self._queue:
+                    break
+                name, job = self._queue.pop()
+            self.images[name] = render(job)
+        with self._lock:
+            running = list(self._running)
+        try:
+            for name, future in running:
+                self.images[name] = future.result()
+        finally:
+            if self._pool is not None:
+                self._pool.shutdown()
+                self._pool = None
+        return self.images
