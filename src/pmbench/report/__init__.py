@@ -52,13 +52,8 @@ def case_section(page: Page, data: ReportData, case: str):
         page.end_details()
 
 
-def build_report(out_dir, jobs: int | None = None) -> Path:
-    """Write index.html, index.md and figures/ in out_dir from its CSV files,
-    stored profiles and ``meta.json`` (no solver runs); figures are drawn in
-    ``jobs`` processes (default: cores)."""
-    out = Path(out_dir)
-    data = load(out)
-    page = Page(title="pmbench report", out_dir=out, jobs=jobs)  # figures are drawn as they are added
+def lay_out(page: Page, data: ReportData):
+    """Every block of the page, top to bottom."""
     headline(page, data)
     overview_section(page, data)
     winners_section(page, data)
@@ -72,7 +67,16 @@ def build_report(out_dir, jobs: int | None = None) -> Path:
     failures_section(page, data)
     about_section(page, data)
 
-    page.render_images()
+
+def build_report(out_dir, jobs: int | None = None) -> Path:
+    """Write index.html, index.md and figures/ in out_dir from its CSV files,
+    stored profiles and ``meta.json`` (no solver runs); figures are drawn in
+    ``jobs`` processes (default: cores)."""
+    out = Path(out_dir)
+    data = load(out)
+    with Page(title="pmbench report", out_dir=out, jobs=jobs) as page:  # figures are drawn as they are added
+        lay_out(page, data)
+        page.render_images()
     figdir = out / "figures"
     figdir.mkdir(exist_ok=True)
     keep = {KEYS_FILE}

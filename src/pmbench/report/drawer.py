@@ -65,9 +65,12 @@ class Drawer:
         with self._lock:
             if done is not None:
                 self._busy -= 1
-            while self._busy < self.workers and self._queue:
+            while self._pool is not None and self._busy < self.workers and self._queue:
                 name, job = self._queue[0]
-                future = self._pool.submit(render, job)  # a broken pool raises here: the main process draws it
+                try:
+                    future = self._pool.submit(render, job)
+                except RuntimeError:  # a broken or closed pool: the main process draws the rest
+                    return
                 self._queue.popleft()
                 self._busy += 1
                 self._running.append((name, future))
@@ -87,7 +90,12 @@ class Drawer:
             for name, future in running:
                 self.images[name] = future.result()
         finally:
-            if self._pool is not None:
-                self._pool.shutdown()
-                self._pool = None
+            self.close()
         return self.images
+
+    def close(self) -> None:
+        """Stop the workers (figures not yet drawn are dropped)."""
+        with self._lock:
+            pool, self._pool = self._pool, None
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)

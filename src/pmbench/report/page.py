@@ -50,6 +50,13 @@ class Page:
         self._jobs: list[tuple] = []
         self._drawer = Drawer(out_dir, jobs) if out_dir is not None else None
 
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self._drawer is not None:
+            self._drawer.close()
+
     def add(self, *block):
         self.blocks.append(block)
 
