@@ -51,7 +51,8 @@ def _profile_stats(out_dir: Path, args) -> list:
     stats = []
     for a in args:
         if isinstance(a, pd.DataFrame) and {"case", "solver", "n"} <= set(a.columns):
-            for row in a.to_dict("records"):
+            named = a[[c for c in ("case", "solver", "variant", "n") if c in a.columns]]  # what names a profile
+            for row in named.to_dict("records"):
                 p = out_dir / PROFILE_DIR / ResultStore.profile_name(row)
                 try:
                     st = p.stat()
