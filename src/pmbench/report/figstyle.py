@@ -25,6 +25,9 @@ plt.rcParams.update({"font.size": 9, "axes.titlesize": 9.5, "axes.labelsize": 9,
                      "agg.path.chunksize": 20000,
                      # a fixed title height: matplotlib otherwise measures every tick label to place titles
                      "axes.titley": 1.0, "axes.titlepad": 5.0,
+                     # glyphs as drawn (no grid fitting): at 150 dpi the same to read, and matplotlib's
+                     # font hinting was a third of the time of drawing text, the most expensive part of a figure
+                     "text.hinting": "no_hinting",
                      "axes.prop_cycle": cycler(color=["#444444"])})  # every series sets its own colour
 EXACT_STYLE = {"color": "#111111", "lw": 0.8, "zorder": 10}
 FLOOR_COLOR = "#7a7a7a"
