@@ -5,10 +5,11 @@ built and laid out one by one at every draw: for the report's line plots
 that was half the drawing time. :func:`flatten_ticks` computes, once the
 figure is complete, the same ticks the axis would draw (its own locators,
 formatters and tick properties, only those within the view) and replaces
-them with one line of tick marks and one of gridlines per axis and tick
-kind (major, minor), one text per non-empty label, and the axis label at
-the place matplotlib puts it (``labelpad`` below or left of the tick
-labels). The picture is the same; the figure is then only for drawing.
+them with one artist per axis (:class:`AxisTicks`): one line of tick marks
+and one of gridlines per tick kind (major, minor), one text drawn at every
+label's place; the axis label goes where matplotlib puts it (``labelpad``
+below or left of the tick labels). The picture is the same; the figure is
+then only for drawing.
 
 An axis is left to matplotlib when something might be lost: a scale
 offset text (``1e5`` at the axis end), ticks styled one by one (an axis
@@ -18,6 +19,7 @@ on the top or right."""
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.lines import Line2D
 from matplotlib.text import Text
 from matplotlib.ticker import NullFormatter, NullLocator
@@ -40,11 +42,46 @@ def _plain(axis) -> bool:
     return all(not (t.label2.get_visible() or t.tick2line.get_visible()) for t in ticks)
 
 
-def _kind(axis, ax, template, locs, labels):
-    """The marks, gridlines and labels of one tick kind (major or minor) at ``locs``; returns (artists, label texts)."""
-    artists, texts = [], []
+class AxisTicks(Artist):
+    """Every tick of one axis: its lines (marks, gridlines) and one text per kind drawn at each label's place."""
+
+    def __init__(self, lines, labels):
+        super().__init__()
+        self.lines = lines
+        self.labels = labels  # [(text, x, y, s)]: text drawn at (x, y) (its own transform) reading s
+
+    def set_figure(self, fig):
+        super().set_figure(fig)
+        for a in self.lines + [t for t, *_ in self.labels]:
+            a.set_figure(fig)
+
+    def label_boxes(self, renderer):
+        """The display box of each label (an empty one: its anchor, as matplotlib counts it)."""
+        boxes = []
+        for text, x, y, s in self.labels:
+            text.set_position((x, y))
+            text.set_text(s)
+            boxes.append(text.get_window_extent(renderer))
+        return boxes
+
+    def draw(self, renderer):
+        if not self.get_visible():
+            return
+        for line in self.lines:
+            line.draw(renderer)
+        for text, x, y, s in self.labels:
+            if s:
+                text.set_position((x, y))
+                text.set_text(s)
+                text.draw(renderer)
+        self.stale = False
+
+
+def _kind(axis, template, locs, labels):
+    """The marks, gridlines and labels of one tick kind (major or minor) at ``locs``: (lines, labels)."""
+    lines, texts = [], []
     if not len(locs):
-        return artists, texts
+        return lines, texts
     x_axis = axis.axis_name == "x"
     zeros = np.zeros(len(locs))
     if template.tick1line.get_visible():
@@ -52,24 +89,20 @@ def _kind(axis, ax, template, locs, labels):
         marks.update_from(template.tick1line)
         marks.set_data((locs, zeros) if x_axis else (zeros, locs))
         marks.set_clip_on(False)  # marks sit outside the axes
-        artists.append(marks)
+        lines.append(marks)
     if template.gridline.get_visible():
         xs = np.repeat(np.asarray(locs, float), 3)
         ys = np.tile([0.0, 1.0, np.nan], len(locs))
         grid = Line2D([], [])
-        grid.update_from(template.gridline)
-        grid.set_data((xs, ys) if x_axis else (ys, xs))  # one line, broken between ticks; clipped as the template
-        artists.append(grid)
+        grid.update_from(template.gridline)  # clipped to the axes, as the template
+        grid.set_data((xs, ys) if x_axis else (ys, xs))  # one line, broken between ticks
+        lines.append(grid)
     if template.label1.get_visible():
-        for v, s in zip(locs, labels):
-            t = Text(text=s)
-            t.update_from(template.label1)
-            t.set_position((v, 0) if x_axis else (0, v))
-            t.set_clip_on(False)
-            texts.append(t)
-    for a in artists + texts:
-        a.set_zorder(axis.get_zorder())
-    return artists, texts
+        text = Text()
+        text.update_from(template.label1)
+        text.set_clip_on(False)
+        texts = [(text, v, 0.0, s) if x_axis else (text, 0.0, v, s) for v, s in zip(locs, labels)]
+    return lines, texts
 
 
 def _flatten_axis(ax, axis, renderer) -> bool:
@@ -88,40 +121,34 @@ def _flatten_axis(ax, axis, renderer) -> bool:
             return False  # matplotlib places the offset text; keep its axis
         keep = _in_view(axis, locs)
         kinds.append((template, locs[keep], [labels[i] for i in keep]))
-    artists, texts, edges = [], [], []
-    for template, locs, labels in kinds:
-        a, t = _kind(axis, ax, template, locs, labels)
-        artists += a
-        texts += [x for x in t if x.get_text()]
-        # an empty label still holds its place (matplotlib counts its anchor), the marks their length
-        edges += [x for x in t if not x.get_text()]
+    lines, labels = [], []
+    for template, locs, texts in kinds:
+        a, t = _kind(axis, template, locs, texts)
+        lines += a
+        labels += t
     axis.set_major_locator(NullLocator())
     axis.set_minor_locator(NullLocator())
     axis.set_major_formatter(NullFormatter())
     axis.set_minor_formatter(NullFormatter())
-    for a in artists + texts:
-        ax.add_artist(a)
-    _place_label(ax, axis, renderer, texts, edges, kinds)
+    ticks = AxisTicks(lines, labels)
+    ticks.set_zorder(axis.get_zorder())
+    ax.add_artist(ticks)
+    _place_label(ax, axis, renderer, ticks.label_boxes(renderer), kinds)
     return True
 
 
-def _place_label(ax, axis, renderer, texts, empty, kinds):
+def _place_label(ax, axis, renderer, label_boxes, kinds):
     """The axis label ``labelpad`` points beyond the tick labels and marks (what matplotlib's automatic placement does)."""
     spine = ax.spines.get("bottom" if axis.axis_name == "x" else "left")
-    boxes = [spine.get_window_extent(renderer) if spine is not None else ax.get_window_extent(renderer)]
-    boxes += [t.get_window_extent(renderer) for t in texts]
-    for t in empty:
-        x, y = t.get_transform().transform(t.get_position())
-        boxes.append(Bbox.from_bounds(x, y, 0, 0))
+    base = spine.get_window_extent(renderer) if spine is not None else ax.get_window_extent(renderer)
     dpi = ax.get_figure(root=True).dpi
     length = max((tpl.tick1line.get_markersize() for tpl, locs, _ in kinds
                   if len(locs) and tpl.tick1line.get_visible()), default=0.0) * dpi / 72
-    base = boxes[0]
     if axis.axis_name == "x":
-        boxes.append(Bbox.from_bounds(base.x0, base.y0 - length, base.width, 0))
+        marks = Bbox.from_bounds(base.x0, base.y0 - length, base.width, 0)
     else:
-        boxes.append(Bbox.from_bounds(base.x0 - length, base.y0, 0, base.height))
-    box = Bbox.union(boxes)
+        marks = Bbox.from_bounds(base.x0 - length, base.y0, 0, base.height)
+    box = Bbox.union([base, marks, *label_boxes])
     pad = axis.labelpad * dpi / 72
     x, y = axis.label.get_position()
     transform = axis.label.get_transform()
