@@ -70,6 +70,8 @@ class Drawer:
         self.drawn += 1
         if self.workers:
             if self._pool is None:
+                from . import figures  # noqa: F401  (matplotlib imported once, before the workers fork)
+
                 self._pool = cf.ProcessPoolExecutor(max_workers=self.workers)
             self._feed()
 
