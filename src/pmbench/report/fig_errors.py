@@ -16,7 +16,7 @@ import math
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-from matplotlib.ticker import NullFormatter
+from matplotlib.ticker import FixedFormatter, FixedLocator, NullFormatter
 
 from .colors import Palette, series_styles
 from .figstyle import COLUMN_IN, PANEL_H, SUPERSCRIPT, draw_floor, floored, legend_below, legend_rows, log_axes, no_data
@@ -96,7 +96,8 @@ def convergence_figure(rows, field, palette: Palette, totals=(), load_profile=No
     _guide_slopes(ax1, allx, ally)
     if conv:
         ticks = sorted({int(v) for xs, *_ in conv.values() for v in xs})
-        ax1.set_xticks(ticks, [str(v) for v in ticks])
+        ax1.xaxis.set_major_locator(FixedLocator(ticks))  # not set_xticks: that makes a Tick object per label
+        ax1.xaxis.set_major_formatter(FixedFormatter([str(v) for v in ticks]))
         ax1.xaxis.set_minor_formatter(NullFormatter())
     ax1.set_xlabel("n (particles or cells)")
     ax1.set_ylabel(what)
