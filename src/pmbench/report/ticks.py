@@ -133,7 +133,8 @@ def _flatten_axis(ax, axis, renderer) -> bool:
     ticks = AxisTicks(lines, labels)
     ticks.set_zorder(axis.get_zorder())
     ax.add_artist(ticks)
-    _place_label(ax, axis, renderer, ticks.label_boxes(renderer), kinds)
+    if axis.label.get_visible() and axis.label.get_text():  # an empty label needs no place
+        _place_label(ax, axis, renderer, ticks.label_boxes(renderer), kinds)
     return True
 
 
