@@ -71,7 +71,8 @@ def lay_out(page: Page, data: ReportData):
 def build_report(out_dir, jobs: int | None = None) -> Path:
     """Write index.html, index.md and figures/ in out_dir from its CSV files,
     stored profiles and ``meta.json`` (no solver runs); figures are drawn in
-    ``jobs`` processes (default: cores)."""
+    ``jobs`` processes (default: cores; the main one among them) while the
+    page is laid out."""
     out = Path(out_dir)
     data = load(out)
     with Page(title="pmbench report", out_dir=out, jobs=jobs) as page:  # figures are drawn as they are added

@@ -1,5 +1,5 @@
 """The report's figure builders by name (what :meth:`Page.img` draws in a
-worker process). Each takes rows of the CSV files and returns a matplotlib
+worker process or the main one). Each takes rows of the CSV files and returns a matplotlib
 Figure; data lines carry ``gid = "data:<series>"`` so a test can compare what
 is drawn with the CSV rows."""
 
