@@ -1,7 +1,7 @@
-"""The report's figure builders by name (what :meth:`Page.img` draws in a
-worker process or the main one). Each takes rows of the CSV files and returns a matplotlib
-Figure; data lines carry ``gid = "data:<series>"`` so a test can compare what
-is drawn with the CSV rows."""
+"""The report's figure builders by name (what :meth:`Page.img` draws, in a
+worker process or the main one). Each takes rows of the CSV files and
+returns a matplotlib Figure; data lines carry ``gid = "data:<series>"`` so a
+test can compare what is drawn with the CSV rows."""
 
 from __future__ import annotations
 
