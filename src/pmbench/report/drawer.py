@@ -42,6 +42,8 @@ def render(job) -> bytes:
 
 
 class Drawer:
+    """The figures of one page, drawn (or read from the cache of ``out_dir``) in ``jobs`` processes."""
+
     def __init__(self, out_dir, jobs: int | None = None):
         from .figcache import FigureCache
 
