@@ -25,6 +25,9 @@ plt.rcParams.update({"font.size": 9, "axes.titlesize": 9.5, "axes.labelsize": 9,
                      "agg.path.chunksize": 20000,
                      # a fixed title height: matplotlib otherwise measures every tick label to place titles
                      "axes.titley": 1.0, "axes.titlepad": 5.0,
+                     # glyphs as drawn (no grid fitting): at 150 dpi the same to read, and matplotlib's
+                     # font hinting was a third of the time of drawing text, the most expensive part of a figure
+                     "text.hinting": "no_hinting",
                      "axes.prop_cycle": cycler(color=["#444444"])})  # every series sets its own colour
 EXACT_STYLE = {"color": "#111111", "lw": 0.8, "zorder": 10}
 FLOOR_COLOR = "#7a7a7a"
@@ -135,12 +138,16 @@ def png_bytes(fig) -> bytes:
     256-colour palette: a third of the bytes of RGBA for line plots, at no visible loss."""
     from PIL import Image
 
+    from .ticks import flatten_ticks
+
     fewer_ticks(fig)
     fig.set_dpi(DPI)
+    flatten_ticks(fig)
     fig.canvas.draw()
-    rgb = np.ascontiguousarray(np.asarray(fig.canvas.buffer_rgba())[..., :3])
+    w, h = fig.canvas.get_width_height(physical=True)
+    rgb = Image.frombytes("RGB", (w, h), fig.canvas.buffer_rgba(), "raw", "RGBX")  # alpha dropped while copying
     plt.close(fig)
-    img = Image.fromarray(rgb, "RGB").quantize(colors=256, method=Image.Quantize.FASTOCTREE)
+    img = rgb.quantize(colors=256, method=Image.Quantize.FASTOCTREE)
     buf = io.BytesIO()
     img.save(buf, format="png", dpi=(DPI, DPI), compress_level=6)
     return buf.getvalue()
