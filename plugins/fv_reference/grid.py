@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pmbench.quadrature import cell_integrals
+from pmbench.quadrature import cell_integrals, subcell_rule
 
 GHOSTS = 2
 QUADRATURE_ORDER = 10  # the default of cell_integrals, which initial_state uses
@@ -59,19 +59,11 @@ def subcell_nodes(edges: np.ndarray, breakpoints=(), order: int = QUADRATURE_ORD
     """The nodes ``x``, the weights ``w`` (fractions of their cell's width, summing
     to 1 in each cell) and the interior cell index ``cell`` of the quadrature
     rule of :func:`initial_state`: each cell split at the breakpoints inside it,
-    an ``order``-point Gauss rule on each piece (the node positions computed as
-    :func:`pmbench.quadrature.cell_integrals` computes them, so a function
-    sampled here takes the same values as in the initial averages)."""
+    an ``order``-point Gauss rule on each piece: the rule of
+    :func:`pmbench.quadrature.cell_integrals` (:func:`~pmbench.quadrature.subcell_rule`),
+    so a function sampled here takes the same values as in the initial averages."""
     edges = np.asarray(edges, dtype=float)
-    bps = np.asarray(breakpoints, dtype=float).reshape(-1)
-    bps = np.unique(bps[(bps > edges[0]) & (bps < edges[-1])])
-    allpts = np.unique(np.concatenate([edges, bps]))
-    lo, hi = allpts[:-1], allpts[1:]
-    nodes, weights = np.polynomial.legendre.leggauss(order)
-    mid = 0.5 * (lo + hi)
-    half = 0.5 * (hi - lo)
-    x = (mid[:, None] + half[:, None] * nodes[None, :]).ravel()
-    cell = np.searchsorted(edges, mid, side="right") - 1
+    x, half, weights, cell = subcell_rule(edges, breakpoints, order)
     width = np.diff(edges)
     w = (half[:, None] * weights[None, :] / width[cell][:, None]).ravel()
     return x, w, np.repeat(cell, order)

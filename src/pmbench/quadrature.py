@@ -13,12 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 
-def cell_integrals(func, edges, breakpoints=(), order: int = 10):
-    """Integrals of ``func(x) -> dict of arrays`` over each cell ``[edges[i], edges[i+1]]``.
-
-    Each cell is split at the breakpoints inside it; every piece gets an
-    ``order``-point Gauss rule. Returns a dict of arrays of length ``len(edges) - 1``.
-    """
+def subcell_rule(edges, breakpoints=(), order: int = 10):
+    """The rule of :func:`cell_integrals`: each cell split at the breakpoints
+    inside it, an ``order``-point Gauss rule on each piece. Returns ``x`` (the
+    nodes, piece by piece), ``half`` (each piece's half width), ``weights``
+    (the Gauss weights on [-1, 1]) and ``cell`` (the cell of each piece):
+    ``int_piece f = half * sum(weights * f(x of the piece))``."""
     edges = np.asarray(edges, dtype=float)
     bps = np.asarray(breakpoints, dtype=float).reshape(-1)
     bps = np.unique(bps[(bps > edges[0]) & (bps < edges[-1])])
@@ -27,14 +27,24 @@ def cell_integrals(func, edges, breakpoints=(), order: int = 10):
     nodes, weights = np.polynomial.legendre.leggauss(order)
     mid = 0.5 * (lo + hi)
     half = 0.5 * (hi - lo)
-    xq = (mid[:, None] + half[:, None] * nodes[None, :]).ravel()
-    values = func(xq)
-    # piece -> cell it belongs to
+    x = (mid[:, None] + half[:, None] * nodes[None, :]).ravel()
     cell = np.searchsorted(edges, mid, side="right") - 1
+    return x, half, weights, cell
+
+
+def cell_integrals(func, edges, breakpoints=(), order: int = 10):
+    """Integrals of ``func(x) -> dict of arrays`` over each cell ``[edges[i], edges[i+1]]``.
+
+    Each cell is split at the breakpoints inside it; every piece gets an
+    ``order``-point Gauss rule (:func:`subcell_rule`). Returns a dict of arrays
+    of length ``len(edges) - 1``.
+    """
+    xq, half, weights, cell = subcell_rule(edges, breakpoints, order)
+    values = func(xq)
     ncell = len(edges) - 1
     out = {}
     for key, val in values.items():
-        piece = (np.asarray(val, dtype=float).reshape(len(lo), order) * weights[None, :]).sum(axis=1) * half
+        piece = (np.asarray(val, dtype=float).reshape(len(half), order) * weights[None, :]).sum(axis=1) * half
         out[key] = np.bincount(cell, weights=piece, minlength=ncell)[:ncell]
     return out
 
