@@ -79,41 +79,24 @@ def _next_gap(X, S, NEXT, k, xk, head, Lp, t):
 
 
 @njit(cache=True)
-def stencil_area(st, prm, L, R, t):
-    """int u_h dx over the interpolants from element L to element R (list order), in L's frame."""
+def stencil_integral(st, prm, L, R, t, entropy):
+    """Over the interpolants from element L to element R (list order), in L's
+    frame: int u_h dx, or with ``entropy`` int eta(u_h) dx, eta = u^2/2."""
     X, U, S = st[ST_F][F_X], st[ST_F][F_U], st[ST_F][F_S]
     NEXT = st[ST_I][I_NEXT]
     kind, fa = prm[P_FLUX_KIND], prm[P_FLUX_A]
     head = st[ST_META][M_HEAD]
     Lp = prm[P_LENGTH] if prm[P_PERIODIC] else 0.0
-    A = 0.0
+    total = 0.0
     k = L
     xk = X[k] + S[k] * t
     while k != R:
         n, xn = _next_gap(X, S, NEXT, k, xk, head, Lp, t)
-        A += (xn - xk) * area_coef(kind, fa, U[k], U[n])
+        coef = entropy_coef(kind, fa, U[k], U[n]) if entropy else area_coef(kind, fa, U[k], U[n])
+        total += (xn - xk) * coef
         k = n
         xk = xn
-    return A
-
-
-@njit(cache=True)
-def stencil_entropy(st, prm, L, R, t):
-    """int eta(u_h) dx, eta = u^2/2, over the interpolants from L to R (L's frame)."""
-    X, U, S = st[ST_F][F_X], st[ST_F][F_U], st[ST_F][F_S]
-    NEXT = st[ST_I][I_NEXT]
-    kind, fa = prm[P_FLUX_KIND], prm[P_FLUX_A]
-    head = st[ST_META][M_HEAD]
-    Lp = prm[P_LENGTH] if prm[P_PERIODIC] else 0.0
-    E = 0.0
-    k = L
-    xk = X[k] + S[k] * t
-    while k != R:
-        n, xn = _next_gap(X, S, NEXT, k, xk, head, Lp, t)
-        E += (xn - xk) * entropy_coef(kind, fa, U[k], U[n])
-        k = n
-        xk = xn
-    return E
+    return total
 
 
 @njit(cache=True)
@@ -207,7 +190,7 @@ def do_merge(st, prm, infl, i, te):
             # position carries the balance (xm - xf) w + (xR - xm) a(w, uR) = A
             cR = c_last + next_offset(st, prm, last)
             xR = X[R] + S[R] * te + cR
-            Aarea = stencil_area(st, prm, first, R, te)
+            Aarea = stencil_integral(st, prm, first, R, te, False)
             w = U[first]
             a1 = area_coef(kind, fa, w, U[R])
             xm = xc if w == a1 else (Aarea - (xR - xf) * a1) / (w - a1) + xf
@@ -222,7 +205,7 @@ def do_merge(st, prm, infl, i, te):
         if R < 0:
             cL = c_first + prev_offset(st, prm, first)
             xL = X[L] + S[L] * te + cL
-            Aarea = stencil_area(st, prm, L, last, te)
+            Aarea = stencil_integral(st, prm, L, last, te, False)
             w = U[last]
             a1 = area_coef(kind, fa, U[L], w)
             xm = xc if w == a1 else xL + (Aarea - (xl - xL) * w) / (a1 - w)
@@ -238,7 +221,7 @@ def do_merge(st, prm, infl, i, te):
         cR = c_last + next_offset(st, prm, last)
         xL = X[L] + S[L] * te + cL
         xR = X[R] + S[R] * te + cR
-        Aarea = stencil_area(st, prm, L, R, te)
+        Aarea = stencil_integral(st, prm, L, R, te, False)
         uL = U[L]
         uR = U[R]
         lo = min(vmin, min(uL, uR))
@@ -268,7 +251,7 @@ def do_merge(st, prm, infl, i, te):
             done = True
             break
         xm = min(max(xc, xL), xR)
-        E_before = stencil_entropy(st, prm, L, R, te)
+        E_before = stencil_integral(st, prm, L, R, te, True)
         check_entropy = True
         w, ok = merge_value(kind, fa, xL, uL, xm, xR, uR, Aarea, vmin, vmax)
         if not ok:
