@@ -70,7 +70,6 @@ it to ``out`` after the totals; the driver integrates it in time
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -79,7 +78,7 @@ from numba import njit
 from . import status as st
 from . import stepper
 from .boundaries import PERIODIC, flag_bad_cell
-from .kernels_shallow_water import EXACT, max_speed
+from .kernels_shallow_water import EXACT, depth_status, max_speed
 from .limiters import limited_slope
 from .riemann_shallow_water import exact_flux, hll_flux
 
@@ -224,11 +223,7 @@ def update(p, U, Unew, F, low, lam, dx, left, out):
         m0 += h
         m1 += q
         force += (p.pl[k + 1] - p.pr[k]) - p.tilt[k]
-        bad = st.OK
-        if not (math.isfinite(h) and math.isfinite(q)):
-            bad = st.NON_FINITE
-        elif h < 0.0:
-            bad = st.NEGATIVE_DEPTH
+        bad = depth_status(h, q)
         if bad != st.OK:
             code = flag_bad_cell(code, bad, k, low, out)
     out[st.OUT_TOTALS] = m0 * dx

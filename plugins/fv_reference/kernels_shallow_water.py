@@ -132,6 +132,16 @@ def max_speed(p, U, left):
 
 
 @njit(error_model="numpy")
+def depth_status(h, q):
+    """The status of a new cell (depth h, discharge q): non-finite, negative depth or OK."""
+    if not (math.isfinite(h) and math.isfinite(q)):
+        return st.NON_FINITE
+    if h < 0.0:
+        return st.NEGATIVE_DEPTH
+    return st.OK
+
+
+@njit(error_model="numpy")
 def update(p, U, Unew, F, low, lam, dx, left, out):
     """Conservative update of the interior, its totals and largest wave speed;
     a negative or non-finite new cell marks itself and its neighbours first
@@ -148,11 +158,7 @@ def update(p, U, Unew, F, low, lam, dx, left, out):
         Unew[1, k] = q
         m0 += h
         m1 += q
-        bad = st.OK
-        if not (math.isfinite(h) and math.isfinite(q)):
-            bad = st.NON_FINITE
-        elif h < 0.0:
-            bad = st.NEGATIVE_DEPTH
+        bad = depth_status(h, q)
         if bad != st.OK:
             code = flag_bad_cell(code, bad, k, low, out)
     out[st.OUT_TOTALS] = m0 * dx
