@@ -58,11 +58,9 @@ def step_runner(n, name=CASE):
     return one_step
 
 
-@pytest.mark.parametrize("n", [1_000, 10_000, 100_000])
-def test_bench_one_step(benchmark, n):
-    if n > 10_000:
-        skip_unless_benchmarking(benchmark)
-    one_step = step_runner(n)
+def _time_one_step(benchmark, one_step, n, exponent):
+    """Time one step of n particles (its fastest round; once, untimed by the
+    plugin, when benchmarks are disabled) and record it with the cost exponent."""
     rounds = max(3, min(50, 2_000_000 // n))
     benchmark.pedantic(one_step, rounds=rounds, iterations=1, warmup_rounds=1)
     if benchmark.disabled:
@@ -71,7 +69,14 @@ def test_bench_one_step(benchmark, n):
         seconds = time.perf_counter() - t0
     else:
         seconds = fastest_seconds(benchmark, float("nan"))
-    benchmark.extra_info.update(n=n, steps=1, particle_steps_per_s=n / seconds, **_per_step.record(n, seconds))
+    benchmark.extra_info.update(n=n, steps=1, particle_steps_per_s=n / seconds, **exponent.record(n, seconds))
+
+
+@pytest.mark.parametrize("n", [1_000, 10_000, 100_000])
+def test_bench_one_step(benchmark, n):
+    if n > 10_000:
+        skip_unless_benchmarking(benchmark)
+    _time_one_step(benchmark, step_runner(n), n, _per_step)
 
 
 @pytest.mark.parametrize("n", [800, 1600, 3200])
@@ -83,16 +88,7 @@ def test_bench_solve(benchmark, n):
 
 @pytest.mark.parametrize("n", [1_000, 10_000])
 def test_bench_one_step_over_a_bottom(benchmark, n):
-    one_step = step_runner(n, LAKE)
-    rounds = max(3, min(50, 2_000_000 // n))
-    benchmark.pedantic(one_step, rounds=rounds, iterations=1, warmup_rounds=1)
-    if benchmark.disabled:
-        t0 = time.perf_counter()
-        one_step()
-        seconds = time.perf_counter() - t0
-    else:
-        seconds = fastest_seconds(benchmark, float("nan"))
-    benchmark.extra_info.update(n=n, steps=1, particle_steps_per_s=n / seconds, **_per_step_bottom.record(n, seconds))
+    _time_one_step(benchmark, step_runner(n, LAKE), n, _per_step_bottom)
 
 
 @pytest.mark.parametrize("n", [800, 1600])
